@@ -32,6 +32,7 @@
 
 pub mod accel;
 pub mod camera;
+pub mod dataset;
 pub mod cli;
 pub mod error;
 pub mod film;

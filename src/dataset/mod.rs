@@ -1,0 +1,4 @@
+//! Datasets: the frame bundle (every file a labelled frame produces), the COCO writer, and
+//! the procedural scene generator with sharding, resume and a manifest.
+
+pub mod bundle;
