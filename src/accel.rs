@@ -132,6 +132,24 @@ impl Bvh {
         })
     }
 
+    /// Calls `visit(triangle, t)` for every triangle the ray meets with `t` in
+    /// `[1e-4, t_max)`, in no particular order (the ground truth's amodal masks use it).
+    pub fn for_each_hit(&self, origin: Vec3, dir: Vec3, t_max: f32, mut visit: impl FnMut(u32, f32)) {
+        if self.triangles.is_empty() {
+            return;
+        }
+        let ray = Ray::new(Vec3A::from(origin), positive_zeros(dir), 0.0, t_max);
+        let mut hit = RayHit::none();
+        self.bvh.ray_traverse(ray, &mut hit, |r, id| {
+            let t = self.triangles[id].intersect(r);
+            if t < t_max {
+                visit(self.original[id], t);
+            }
+            // Report no hit, so the ray is not shortened and every triangle is visited.
+            f32::INFINITY
+        });
+    }
+
     /// True when anything lies on the segment from `origin` along `dir` (unit) between
     /// t = 1e-4 and `t_max` (see [`Bvh::intersect`] for the lower bound).
     #[inline]

@@ -32,8 +32,8 @@
 
 pub mod accel;
 pub mod camera;
-pub mod dataset;
 pub mod cli;
+pub mod dataset;
 pub mod error;
 pub mod film;
 pub mod frame;

@@ -258,16 +258,54 @@ impl Camera {
 
     /// Projects a world point to continuous pixel coordinates; `None` behind the camera.
     pub fn project(&self, p_world: Vec3) -> Option<Vec2> {
-        let p = self.camera_to_world.transpose() * (p_world - self.position);
+        self.project_at(p_world, f64::NAN)
+    }
+
+    /// Projects a world point with the camera where its motion puts it at `time_s` (a NaN
+    /// time, or no motion: the camera's static pose); `None` behind the camera. The
+    /// arithmetic is in f64, so a round trip through [`Camera::generate_ray`] is exact to
+    /// about 1e-4 px.
+    pub fn project_at(&self, p_world: Vec3, time_s: f64) -> Option<Vec2> {
+        let (c, r) = self.pose_at_f64(time_s);
+        let p = r.transpose() * (p_world.as_dvec3() - c);
+        self.project_camera(p)
+    }
+
+    /// Projects a direction (a point at infinity) with the camera's rotation at `time_s`;
+    /// `None` when it points behind the camera.
+    pub fn project_direction_at(&self, dir_world: Vec3, time_s: f64) -> Option<Vec2> {
+        let (_, r) = self.pose_at_f64(time_s);
+        self.project_camera(r.transpose() * dir_world.as_dvec3())
+    }
+
+    /// Pixel coordinates of a camera-frame point (OpenCV axes), through the distortion.
+    fn project_camera(&self, p: glam::DVec3) -> Option<Vec2> {
         if p.z <= 0.0 {
             return None;
         }
-        let (x, y) = (p.x as f64 / p.z as f64, p.y as f64 / p.z as f64);
+        let (x, y) = (p.x / p.z, p.y / p.z);
         let (xd, yd) = self.distortion.distort(x, y);
         Some(Vec2::new(
             (self.fx as f64 * xd + self.cx as f64) as f32,
             (self.fy as f64 * yd + self.cy as f64) as f32,
         ))
+    }
+
+    /// [`Camera::pose_at`] in f64 (a NaN time gives the static pose).
+    fn pose_at_f64(&self, time_s: f64) -> (glam::DVec3, glam::DMat3) {
+        let (c, r) = if time_s.is_nan() {
+            (self.position, self.camera_to_world)
+        } else {
+            self.pose_at(time_s)
+        };
+        (c.as_dvec3(), r.as_dmat3())
+    }
+
+    /// OpenCV extrinsics at `time_s`: world -> camera `R` and `t` (`x_cam = R x_world + t`).
+    pub fn extrinsics_at(&self, time_s: f64) -> (Mat3, Vec3) {
+        let (c, r) = self.pose_at(time_s);
+        let r = r.transpose();
+        (r, -(r * c))
     }
 
     /// OpenCV extrinsics: world -> camera rotation `R` and translation `t`

@@ -35,6 +35,9 @@ pub fn frame_dir_name(k: u32) -> String {
 
 /// The temporary sibling of `dir` a frame is written into.
 pub fn temp_dir_for(dir: &Path) -> PathBuf {
-    let name = dir.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = dir
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     dir.with_file_name(format!(".{name}.partial"))
 }

@@ -1,7 +1,10 @@
 //! Images: a planar buffer type and the file formats camsim reads and writes.
 
 pub mod display;
+pub mod flo;
 pub mod io;
+pub mod kitti;
+pub mod layers;
 
 /// A planar image: `channels` named planes of `width * height` values each, row-major with
 /// row 0 at the top.

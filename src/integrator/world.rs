@@ -71,6 +71,21 @@ impl<'a> World<'a> {
         best
     }
 
+    /// Calls `visit(triangle)` for every triangle along the ray up to `t_max` at `time_s`,
+    /// static and moving, in no particular order.
+    pub fn for_each_hit(&self, origin: Vec3, dir: Vec3, t_max: f32, time_s: f64, mut visit: impl FnMut(u32)) {
+        self.bvh.for_each_hit(origin, dir, t_max, |tri, _| visit(tri));
+        for m in &self.moving {
+            let inv = m.motion.transform(time_s).matrix.inverse();
+            m.bvh.for_each_hit(
+                inv.transform_point3(origin),
+                inv.transform_vector3(dir),
+                t_max,
+                |tri, _| visit(tri),
+            );
+        }
+    }
+
     /// True when anything lies between `origin` and `origin + t_max dir` at `time_s`.
     #[inline]
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32, time_s: f64) -> bool {

@@ -362,6 +362,14 @@ impl<'a> Builder<'a> {
                 t.moving = true;
             }
         }
+        let keypoints = match &d.keypoints {
+            None => Vec::new(),
+            Some(list) => list
+                .get_ref()
+                .iter()
+                .map(|p| ctx.vec3(p, "keypoints").map(|p| transform.point(p)))
+                .collect::<Result<Vec<_>>>()?,
+        };
         let class_id = self.class_id(&class);
         self.instances.push(Instance {
             name,
@@ -370,6 +378,7 @@ impl<'a> Builder<'a> {
             class_id,
             triangles: first..last,
             motion,
+            keypoints,
         });
         Ok(())
     }
@@ -652,6 +661,7 @@ impl<'a> Builder<'a> {
                     class_id,
                     triangles: first..last,
                     motion: None,
+                    keypoints: Vec::new(),
                 });
             }
         }

@@ -316,6 +316,9 @@ pub struct ObjectDesc {
     pub flip_normals: Option<Sp<bool>>,
     /// Keyframed motion, instead of `translate` / `rotate_deg` / `scale`.
     pub keyframes: Option<Sp<Vec<Sp<KeyDesc>>>>,
+    /// Extra keypoints `[[x, y, z], ...]` in the object's own frame (before its transform),
+    /// metres; labelled with the mesh's corners.
+    pub keypoints: Option<Sp<Vec<Sp<Vec<f32>>>>>,
 }
 
 /// `[[light]]`.

@@ -70,6 +70,9 @@ pub struct Instance {
     /// Keyframed motion: when set, the instance's triangles are stored in object space and
     /// placed in the world by `motion.transform(time)`.
     pub motion: Option<crate::motion::Keyframes>,
+    /// Keypoints given in the scene file, in the same space as the triangles (world space, or
+    /// object space for a moving instance). The mesh's corners are added by the truth pass.
+    pub keypoints: Vec<Vec3>,
 }
 
 /// One world-space triangle with its attributes.
