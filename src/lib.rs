@@ -47,5 +47,6 @@ pub mod report;
 pub mod sampler;
 pub mod scene;
 pub mod sensor;
+pub mod truth;
 
 pub use error::{Error, Result};

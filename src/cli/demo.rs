@@ -89,7 +89,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         }
         let stem = name.trim_end_matches(".toml");
         let out = args.out.join(stem);
-        let report = super::render::render_to(&scene, &out, !args.quiet)?;
+        let report = super::render::render_to(&scene, &out, !args.quiet, false)?;
         let cam = &scene.camera;
         let (n, t, iso) = report.exposure;
         lines.push(format!(
@@ -120,7 +120,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
             iso,
         };
         let out = args.out.join(format!("iso_{iso}"));
-        let report = super::render::render_to(&scene, &out, !args.quiet)?;
+        let report = super::render::render_to(&scene, &out, !args.quiet, false)?;
         println!(
             "  iso {iso:<6} f/{f_number:<4} {:>9}  {:6.2} s -> {}",
             super::render::shutter_label(shutter_s),

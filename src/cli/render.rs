@@ -40,6 +40,10 @@ pub struct RenderArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Skip the ground truth (truth.exr, flows, depth and instance PNGs, labels.json,
+    /// annotations.json): colour only.
+    #[arg(long)]
+    pub no_truth: bool,
 }
 
 /// What a render produced.
@@ -98,7 +102,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         .num_threads(args.threads.unwrap_or(0) as usize)
         .build()
         .map_err(|e| Error::Runtime(format!("cannot start worker threads: {e}")))?;
-    let report = pool.install(|| render_to(&scene, &out, !args.quiet))?;
+    let report = pool.install(|| render_to(&scene, &out, !args.quiet, !args.no_truth))?;
     let (n, t, iso) = report.exposure;
     let files: Vec<String> = report.files.iter().map(|f| f.display().to_string()).collect();
     println!(
@@ -123,8 +127,9 @@ pub fn shutter_label(t: f64) -> String {
     }
 }
 
-/// Renders `scene` through its camera into the folder `out`.
-pub fn render_to(scene: &Scene, out: &Path, progress: bool) -> Result<RenderReport> {
+/// Renders `scene` through its camera into the folder `out`, with the ground truth of every
+/// frame when `truth` is set (see [`crate::dataset::bundle`]).
+pub fn render_to(scene: &Scene, out: &Path, progress: bool, truth: bool) -> Result<RenderReport> {
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let bvh = Bvh::build(&scene.geometry);
     let cam = &scene.camera;
@@ -160,13 +165,23 @@ pub fn render_to(scene: &Scene, out: &Path, progress: bool) -> Result<RenderRepo
         };
         std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
         files.extend(write_frame(&frame, &scene.sensor, &dir, scene.render.frame_time_s(k))?);
+        if truth {
+            let world = crate::integrator::world::World::new(scene, &bvh);
+            let labels = crate::dataset::bundle::FrameTruth::render(scene, &world, &frame.camera, k);
+            files.extend(labels.write(scene, &dir)?);
+        }
         let s = frame.imaging.settings;
         exposure = (s.f_number, s.shutter_s, s.iso);
     }
     let render_s = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
+    if truth {
+        files.push(crate::dataset::bundle::write_annotations(scene, out, frames)?);
+    }
     if frames > 1 {
-        files = vec![out.join("frame_*/")];
+        let mut seq = vec![out.join("frame_*/")];
+        seq.extend(files.into_iter().filter(|f| f.parent() == Some(out)));
+        files = seq;
     }
     Ok(RenderReport {
         files,

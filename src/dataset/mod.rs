@@ -2,3 +2,4 @@
 //! the procedural scene generator with sharding, resume and a manifest.
 
 pub mod bundle;
+pub mod coco;

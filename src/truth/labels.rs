@@ -1,0 +1,313 @@
+//! Per-object labels of a frame: visible and amodal boxes, visible fraction, keypoints with
+//! visibility, visible line segments and the homography of a planar object's plane to the
+//! neighbouring frames.
+//!
+//! Coordinates are camsim pixels (the centre of the top-left pixel at (0, 0)). A box is
+//! `[x_min, y_min, x_max, y_max]` on pixel *edges*: the visible box of a mask whose columns
+//! run from `u0` to `u1` is `[u0 - 0.5, .., u1 + 0.5, ..]`, so its width is the column count
+//! (the COCO writer converts to COCO's corner-origin `[x, y, w, h]`). The amodal box is the
+//! extent of the whole projected mesh, from its vertices and near-plane crossings, clipped to
+//! the image (with lens distortion, curved projected edges may bulge past it by a fraction of
+//! a pixel); `truncated` says whether the mesh reaches past the image border.
+//!
+//! Keypoints are the mesh's corners ([`features`]: box and polygon corners) plus the points
+//! the scene file lists, in that order. A keypoint is *visible* when it projects into the
+//! image and a ray from the centre of projection reaches it with nothing in between (a
+//! relative 1e-4 short of the point, for the point's own surface).
+
+use crate::camera::Camera;
+use crate::integrator::truth::Truth;
+use crate::integrator::world::World;
+use crate::math::{Vec2, Vec3};
+use crate::scene::Scene;
+use crate::truth::features::{FeatureOptions, mesh_features};
+use crate::truth::homography::{AffineMotion, PinholeView, fit_plane, plane_homography};
+use crate::truth::lines::visible_segments;
+use glam::{DMat3, DVec3};
+use serde::{Deserialize, Serialize};
+
+/// What the meshes give once per scene: per instance, in the space its triangles are stored
+/// in (world, or object space for a moving instance).
+#[derive(Clone, Debug)]
+pub struct SceneFeatures {
+    /// Per instance: keypoints (mesh corners, then the scene file's).
+    pub keypoints: Vec<Vec<Vec3>>,
+    /// Per instance: sharp and boundary edges.
+    pub edges: Vec<Vec<[Vec3; 2]>>,
+    /// Per instance: its plane `n . x = d` when all its triangles lie in one (within 1e-6 of
+    /// its size).
+    pub plane: Vec<Option<(DVec3, f64)>>,
+}
+
+impl SceneFeatures {
+    /// Finds the corners, feature edges and planes of every instance of `scene`.
+    pub fn new(scene: &Scene) -> Self {
+        let g = &scene.geometry;
+        let (mut keypoints, mut edges, mut plane) = (Vec::new(), Vec::new(), Vec::new());
+        for inst in &scene.instances {
+            let tris: Vec<[u32; 3]> = g.triangles[inst.triangles.start as usize..inst.triangles.end as usize]
+                .iter()
+                .map(|t| t.vertices)
+                .collect();
+            let f = mesh_features(&g.positions, &tris, &FeatureOptions::default());
+            let mut kp = f.corners;
+            kp.extend_from_slice(&inst.keypoints);
+            keypoints.push(kp);
+            edges.push(f.edges);
+            let pts: Vec<Vec3> = tris.iter().flatten().map(|&v| g.positions[v as usize]).collect();
+            let (lo, hi) = pts
+                .iter()
+                .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(l, h), p| (l.min(*p), h.max(*p)));
+            let size = (hi - lo).length() as f64;
+            plane.push(
+                fit_plane(&pts)
+                    .filter(|&(_, _, res)| res <= 1e-6 * size.max(1e-9))
+                    .map(|(n, d, _)| (n, d)),
+            );
+        }
+        Self {
+            keypoints,
+            edges,
+            plane,
+        }
+    }
+}
+
+/// A keypoint of one frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Keypoint {
+    /// World position at the frame time, metres.
+    pub position: [f32; 3],
+    /// Pixel coordinates (`None` behind the camera).
+    pub pixel: Option<[f32; 2]>,
+    /// Planar depth, metres (negative behind the camera).
+    pub depth_z: f32,
+    /// Inside the image `[-0.5, W - 0.5] x [-0.5, H - 0.5]`.
+    pub in_view: bool,
+    /// In view and not occluded.
+    pub visible: bool,
+}
+
+/// The labels of one object in one frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ObjectTruth {
+    /// Instance id.
+    pub instance_id: u32,
+    /// Class id.
+    pub class_id: u32,
+    /// Object name from the scene file.
+    pub name: String,
+    /// Class name.
+    pub class: String,
+    /// Pixels whose centre sees the object.
+    pub visible_px: u64,
+    /// Pixels whose chief ray meets the object anywhere (visible or hidden).
+    pub amodal_px: u64,
+    /// `visible_px / amodal_px` (0 when the object is out of view).
+    pub visible_fraction: f64,
+    /// Box of the visible mask, pixel edges `[x_min, y_min, x_max, y_max]`.
+    pub bbox_visible: Option<[f32; 4]>,
+    /// Box of the whole projected mesh (occluded parts included), pixel edges, clipped to the
+    /// image like KITTI's boxes of truncated objects.
+    pub bbox_amodal: Option<[f32; 4]>,
+    /// The projected mesh reaches past the image border (KITTI's "truncated").
+    pub truncated: bool,
+    /// Keypoints: mesh corners, then the scene file's.
+    pub keypoints: Vec<Keypoint>,
+    /// Visible parts of the sharp edges, `[[u0, v0], [u1, v1]]` pixels.
+    pub lines: Vec<[[f32; 2]; 2]>,
+    /// For a planar object: the homography taking its pixels in this frame to the next
+    /// frame's (row-major, `H[2][2] = 1`); valid without lens distortion.
+    pub homography_to_next: Option<[[f64; 3]; 3]>,
+    /// The same to the previous frame.
+    pub homography_to_prev: Option<[[f64; 3]; 3]>,
+}
+
+/// Object-to-world transform of instance `i` at `time_s` (identity when static).
+fn object_transform(scene: &Scene, i: usize, time_s: f64) -> crate::math::Transform {
+    match &scene.instances[i].motion {
+        Some(m) => m.transform(time_s),
+        None => crate::math::Transform::new(crate::math::Mat4::IDENTITY),
+    }
+}
+
+/// The pinhole view of `camera` at `time_s`, f64.
+fn view_at(camera: &Camera, time_s: f64) -> PinholeView {
+    let (r, t) = camera.extrinsics_at(time_s);
+    let k = DMat3::from_cols(
+        DVec3::new(camera.fx as f64, 0.0, 0.0),
+        DVec3::new(0.0, camera.fy as f64, 0.0),
+        DVec3::new(camera.cx as f64, camera.cy as f64, 1.0),
+    );
+    PinholeView::from_extrinsics(k, r.as_dmat3(), t.as_dvec3())
+}
+
+/// True when nothing lies between the camera centre at `time_s` and the world point `p`.
+pub fn point_visible(world: &World, camera: &Camera, p: Vec3, time_s: f64) -> bool {
+    let (c, _) = camera.pose_at(time_s);
+    let to = p - c;
+    let dist = to.length();
+    dist > 0.0 && !world.occluded(c, to / dist, dist * (1.0 - 1e-4) - 1e-5, time_s)
+}
+
+/// The homography of instance `i`'s plane from `ta` to `tb`, if the instance is planar.
+fn homography(
+    scene: &Scene,
+    features: &SceneFeatures,
+    camera: &Camera,
+    i: usize,
+    ta: f64,
+    tb: f64,
+) -> Option<[[f64; 3]; 3]> {
+    let (n_obj, d_obj) = features.plane[i]?;
+    let (ma, mb) = (object_transform(scene, i, ta), object_transform(scene, i, tb));
+    let (ma, mb) = (ma.matrix.as_dmat4(), mb.matrix.as_dmat4());
+    let la = DMat3::from_mat4(ma);
+    // The plane at ta in world coordinates: normals go by the inverse transpose.
+    let n = (la.inverse().transpose() * n_obj).normalize();
+    let d = n.dot(ma.transform_point3(n_obj * d_obj));
+    let motion = AffineMotion::between(la, ma.w_axis.truncate(), DMat3::from_mat4(mb), mb.w_axis.truncate())?;
+    let h = plane_homography(&view_at(camera, ta), &view_at(camera, tb), n, d, &motion);
+    Some([h.row(0).to_array(), h.row(1).to_array(), h.row(2).to_array()])
+}
+
+/// Extent of the instance's projected triangles at `time_s`, pixel edges, clipped at a near
+/// plane 1 mm in front of the camera.
+fn amodal_box(scene: &Scene, camera: &Camera, i: usize, time_s: f64) -> Option<[f32; 4]> {
+    let inst = &scene.instances[i];
+    let m = object_transform(scene, i, time_s);
+    let (c, rot) = camera.pose_at(time_s);
+    let to_cam = rot.transpose();
+    let near = 1e-3;
+    let (mut lo, mut hi) = (Vec2::INFINITY, Vec2::NEG_INFINITY);
+    let mut add = |p_cam: Vec3| {
+        if let Some(q) = camera.project_at(c + rot * p_cam, time_s) {
+            lo = lo.min(q);
+            hi = hi.max(q);
+        }
+    };
+    for t in inst.triangles.clone() {
+        let p = scene
+            .geometry
+            .triangle_positions(t as usize)
+            .map(|p| to_cam * (m.point(p) - c));
+        for j in 0..3 {
+            let (a, b) = (p[j], p[(j + 1) % 3]);
+            if a.z >= near {
+                add(a);
+            }
+            if (a.z - near) * (b.z - near) < 0.0 {
+                add(a + (b - a) * ((near - a.z) / (b.z - a.z)));
+            }
+        }
+    }
+    (lo.x <= hi.x).then_some([lo.x - 0.5, lo.y - 0.5, hi.x + 0.5, hi.y + 0.5])
+}
+
+/// The labels of every object in `truth` (the truth pass of `camera` at `truth.time_s`), with
+/// homographies to `time_next_s` and `time_prev_s`.
+pub fn frame_labels(
+    scene: &Scene,
+    world: &World,
+    camera: &Camera,
+    features: &SceneFeatures,
+    truth: &Truth,
+    time_next_s: f64,
+    time_prev_s: f64,
+) -> Vec<ObjectTruth> {
+    let t = truth.time_s;
+    let (w, h) = (truth.width, truth.height);
+    let n = scene.instances.len();
+    // Visible masks: pixel counts and extents in one pass.
+    let mut count = vec![0u64; n];
+    let mut ext = vec![(u32::MAX, u32::MAX, 0u32, 0u32); n];
+    for (idx, p) in truth.pixels.iter().enumerate() {
+        if p.instance_id == 0 {
+            continue;
+        }
+        let i = (p.instance_id - 1) as usize;
+        let (x, y) = (idx as u32 % w, idx as u32 / w);
+        count[i] += 1;
+        let e = &mut ext[i];
+        *e = (e.0.min(x), e.1.min(y), e.2.max(x), e.3.max(y));
+    }
+    let (c, rot) = camera.pose_at(t);
+    let in_view = |q: Vec2| q.x >= -0.5 && q.y >= -0.5 && q.x <= w as f32 - 0.5 && q.y <= h as f32 - 0.5;
+    (0..n)
+        .map(|i| {
+            let inst = &scene.instances[i];
+            let m = object_transform(scene, i, t);
+            let keypoints = features.keypoints[i]
+                .iter()
+                .map(|&local| {
+                    let p = m.point(local);
+                    let pixel = camera.project_at(p, t);
+                    let depth_z = rot.z_axis.dot(p - c);
+                    let in_view = pixel.is_some_and(in_view);
+                    Keypoint {
+                        position: p.to_array(),
+                        pixel: pixel.map(|q| q.to_array()),
+                        depth_z,
+                        in_view,
+                        visible: in_view && point_visible(world, camera, p, t),
+                    }
+                })
+                .collect();
+            let lines = features.edges[i]
+                .iter()
+                .flat_map(|e| {
+                    visible_segments(
+                        [m.point(e[0]), m.point(e[1])],
+                        |p| camera.project_at(p, t),
+                        |p| point_visible(world, camera, p, t),
+                        w,
+                        h,
+                        1.0,
+                    )
+                })
+                .map(|[a, b]| [a.to_array(), b.to_array()])
+                .collect();
+            let e = ext[i];
+            let image = [-0.5, -0.5, w as f32 - 0.5, h as f32 - 0.5];
+            let unclipped = amodal_box(scene, camera, i, t);
+            let truncated =
+                unclipped.is_some_and(|b| b[0] < image[0] || b[1] < image[1] || b[2] > image[2] || b[3] > image[3]);
+            let bbox_amodal = unclipped
+                .map(|b| {
+                    [
+                        b[0].max(image[0]),
+                        b[1].max(image[1]),
+                        b[2].min(image[2]),
+                        b[3].min(image[3]),
+                    ]
+                })
+                .filter(|b| b[0] < b[2] && b[1] < b[3]);
+            let amodal_px = truth.amodal_px[i].max(count[i]);
+            ObjectTruth {
+                instance_id: inst.instance_id,
+                class_id: inst.class_id,
+                name: inst.name.clone(),
+                class: inst.class.clone(),
+                visible_px: count[i],
+                amodal_px,
+                visible_fraction: if amodal_px > 0 {
+                    count[i] as f64 / amodal_px as f64
+                } else {
+                    0.0
+                },
+                bbox_visible: (count[i] > 0).then_some([
+                    e.0 as f32 - 0.5,
+                    e.1 as f32 - 0.5,
+                    e.2 as f32 + 0.5,
+                    e.3 as f32 + 0.5,
+                ]),
+                bbox_amodal,
+                truncated,
+                keypoints,
+                lines,
+                homography_to_next: homography(scene, features, camera, i, t, time_next_s),
+                homography_to_prev: homography(scene, features, camera, i, t, time_prev_s),
+            }
+        })
+        .collect()
+}
