@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test command of the README: builds camsim and runs every Rust test in the `ci` profile
 # (release optimisation without LTO: quick statistical tests, a short build), then the
-# external Mitsuba 3 check in a Python venv that this script creates and fills from
+# external Mitsuba 3 check and the ground-truth format checks in a Python venv that this script creates and fills from
 # scripts/requirements.txt on first use.
 #
 # Environment: CAMSIM_SKIP_PYTHON=1 skips the Python checks (for a machine without Python).
@@ -32,3 +32,6 @@ fi
 
 echo "== Mitsuba 3 cross-check"
 .venv/bin/python scripts/mitsuba_check.py --camsim target/ci/camsim
+
+echo "== Ground-truth files through second readers (OpenEXR, pypng, pycocotools)"
+.venv/bin/python scripts/truth_check.py --camsim target/ci/camsim

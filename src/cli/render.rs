@@ -25,6 +25,9 @@ pub struct RenderArgs {
     /// Maximum path segments (overrides [render] max_depth).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub max_depth: Option<u32>,
+    /// Number of frames (overrides [render] frames): a sequence goes to `OUT/frame_NNNNNN/`.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub frames: Option<u32>,
     /// Random seed (overrides [render] seed).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -80,6 +83,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     if let Some(v) = args.seed {
         scene.render.seed = v;
+    }
+    if let Some(v) = args.frames {
+        scene.render.frames = v;
     }
     if let (Some(w), Some(h)) = (args.width, args.height) {
         if w as u64 * h as u64 > crate::camera::MAX_PIXELS {
