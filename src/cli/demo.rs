@@ -40,6 +40,7 @@ pub const FILES: &[EmbeddedFile] = embed!(
     "dof.toml",
     "motion.toml",
     "sensor.toml",
+    "labelled.toml",
     "assets/crate.obj",
     "assets/crate.mtl",
     "assets/crate_albedo.png",
@@ -130,6 +131,22 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         iso_images.push(out.join("image.png"));
     }
     contact_sheet(&iso_images, &args.out.join("iso_series.png"))?;
+    // A short labelled sequence with its ground truth, and a sheet of frame 0's truth.
+    let mut scene = crate::scene::load(&root.join("labelled.toml"))?;
+    if let Some(spp) = args.spp {
+        scene.render.spp = spp;
+    }
+    let out = args.out.join("labelled");
+    let report = super::render::render_to(&scene, &out, !args.quiet, true)?;
+    let truth_sheet =
+        crate::dataset::bundle::write_truth_sheet(&out.join("frame_000000"), "labelled.toml, frame 0: ground truth")?;
+    println!(
+        "  labelled {} frames with ground truth {:6.2} s -> {}/ (annotations.json, frame_*/truth.exr, ...); sheet {}",
+        scene.render.frames,
+        report.render_s,
+        out.display(),
+        truth_sheet.display()
+    );
     // The EMVA 1288 measurement of the worked-example sensor, with its plots.
     println!("  emva: EMVA 1288 measurement of the emva_example sensor");
     super::emva::run(&super::emva::EmvaArgs {
@@ -146,7 +163,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         &sheet,
     )?;
     println!(
-        "done: in {}/ each scene has image.png (exposed by its camera), radiance.exr (nits), irradiance.exr (lux) and camera.json; all images side by side: {} (the sensor at three ISOs: iso_series.png; EMVA 1288 plots in emva/)",
+        "done: in {}/ each scene has image.png (exposed by its camera), radiance.exr (nits), irradiance.exr (lux) and camera.json; all images side by side: {} (the sensor at three ISOs: iso_series.png; EMVA 1288 plots in emva/; a labelled sequence with its ground truth in labelled/)",
         args.out.display(),
         sheet.display()
     );

@@ -308,3 +308,57 @@ pub fn temp_dir_for(dir: &Path) -> PathBuf {
         .unwrap_or_default();
     dir.with_file_name(format!(".{name}.partial"))
 }
+
+/// Writes `truth_sheet.png` into a frame folder: the image beside its depth, normals,
+/// instances, forward flow and labels (boxes, lines, keypoints), read back from the folder's
+/// `image.png`, `truth.exr` and `labels.json` (see [`crate::report::contact_sheet`]).
+pub fn write_truth_sheet(frame_dir: &Path, title: &str) -> Result<PathBuf> {
+    let image_path = frame_dir.join("image.png");
+    let img = image::open(&image_path)
+        .map_err(|e| Error::Runtime(format!("{}: {e}", image_path.display())))?
+        .to_rgb8();
+    let layers = crate::image::layers::read_layers_exr(&frame_dir.join("truth.exr"))?;
+    let missing = |n: &str| Error::Runtime(format!("{}: truth.exr has no channel {n}", frame_dir.display()));
+    let f = |n: &str| layers.f32(n).map(|p| p.to_vec()).ok_or_else(|| missing(n));
+    let (nx, ny, nz) = (f("normal_camera.X")?, f("normal_camera.Y")?, f("normal_camera.Z")?);
+    let normal: Vec<Vec3> = (0..nx.len()).map(|i| Vec3::new(nx[i], ny[i], nz[i])).collect();
+    let ids = layers
+        .u32("instance_id")
+        .ok_or_else(|| missing("instance_id"))?
+        .to_vec();
+    let labels_path = frame_dir.join("labels.json");
+    let text = std::fs::read_to_string(&labels_path).map_err(|e| Error::io(&labels_path, e))?;
+    let labels: FrameLabelsFile =
+        serde_json::from_str(&text).map_err(|e| Error::Runtime(format!("{}: {e}", labels_path.display())))?;
+    let boxes: Vec<([f32; 4], u32)> = labels
+        .objects
+        .iter()
+        .filter_map(|o| o.bbox_visible.map(|b| (b, o.instance_id)))
+        .collect();
+    let keypoints: Vec<([f32; 2], bool)> = labels
+        .objects
+        .iter()
+        .flat_map(|o| o.keypoints.iter())
+        .filter(|k| k.in_view)
+        .filter_map(|k| k.pixel.map(|p| (p, k.visible)))
+        .collect();
+    let lines: Vec<[[f32; 2]; 2]> = labels.objects.iter().flat_map(|o| o.lines.iter().copied()).collect();
+    let (depth, u, v) = (f("depth_z")?, f("flow_fwd.U")?, f("flow_fwd.V")?);
+    let inputs = crate::report::contact_sheet::SheetInputs {
+        width: img.width(),
+        height: img.height(),
+        image_rgb8: img.as_raw(),
+        depth_z: &depth,
+        normal_camera: &normal,
+        instance_id: &ids,
+        flow_u: &u,
+        flow_v: &v,
+        boxes: &boxes,
+        keypoints: &keypoints,
+        lines: &lines,
+    };
+    let (w, h, rgb) = crate::report::contact_sheet::contact_sheet(&inputs, title);
+    let path = frame_dir.join("truth_sheet.png");
+    crate::image::io::write_png_rgb8(&path, w, h, &rgb)?;
+    Ok(path)
+}

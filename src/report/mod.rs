@@ -1,3 +1,4 @@
 //! Reports: PNG plots of results people would rather look at than read.
 
+pub mod contact_sheet;
 pub mod plot;

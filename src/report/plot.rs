@@ -29,7 +29,7 @@ pub enum Scale {
     Log,
 }
 
-fn font() -> std::result::Result<(), String> {
+pub(crate) fn font() -> std::result::Result<(), String> {
     static REGISTERED: OnceLock<std::result::Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
