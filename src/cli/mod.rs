@@ -3,9 +3,11 @@
 pub mod check;
 pub mod demo;
 pub mod emva;
+pub mod generate;
 pub mod meter;
 pub mod optics;
 pub mod render;
+pub mod verify;
 
 use clap::{Parser, Subcommand};
 
@@ -33,6 +35,10 @@ pub enum Command {
     Meter(meter::MeterArgs),
     /// EMVA 1288 measurement of a sensor preset on simulated flat fields: emva.json and emva.md.
     Emva(emva::EmvaArgs),
+    /// Generate a procedural dataset (sharded, resumable) from a dataset file.
+    Generate(generate::GenerateArgs),
+    /// Verify a generated dataset against its manifests.
+    Verify(verify::VerifyArgs),
 }
 
 /// Runs the CLI on the process arguments; returns the exit code (0 ok, 1 runtime failure,
@@ -53,6 +59,8 @@ pub fn main() -> i32 {
         Command::Optics(a) => optics::run(&a),
         Command::Meter(a) => meter::run(&a),
         Command::Emva(a) => emva::run(&a),
+        Command::Generate(a) => generate::run(&a),
+        Command::Verify(a) => verify::run(&a),
     };
     match result {
         Ok(()) => 0,

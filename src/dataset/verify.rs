@@ -1,0 +1,172 @@
+//! `camsim verify DIR`: every sequence is done, every file of each sequence manifest exists
+//! with the recorded SHA-256 and size, nothing else lies under the sequence folders, and the
+//! top-level manifest matches the sequence manifests and `dataset.toml`.
+
+use crate::dataset::bundle::frame_dir_name;
+use crate::dataset::generate::sequence_dir_name;
+use crate::dataset::manifest::{
+    self, DATASET_COPY, DONE, DatasetManifest, MANIFEST, SEQUENCE_META, SequenceManifest,
+};
+use crate::error::{Error, Result};
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// What verification found.
+#[derive(Clone, Debug, Default)]
+pub struct VerifyReport {
+    /// Sequence folders checked.
+    pub sequences: u32,
+    /// Frames listed by the sequence manifests.
+    pub frames: u64,
+    /// Files checked.
+    pub files: u64,
+    /// Their total size, bytes.
+    pub bytes: u64,
+    /// Every mismatch, one line each (empty: the dataset is intact).
+    pub problems: Vec<String>,
+    /// Entries at the top of the folder that are not part of the dataset (not a failure).
+    pub notes: Vec<String>,
+}
+
+impl VerifyReport {
+    /// True when nothing is wrong.
+    pub fn ok(&self) -> bool {
+        self.problems.is_empty()
+    }
+}
+
+/// Verifies the dataset folder `dir`.
+pub fn verify(dir: &Path) -> Result<VerifyReport> {
+    if !dir.is_dir() {
+        return Err(Error::Usage(format!("{}: not a folder", dir.display())));
+    }
+    let mut r = VerifyReport::default();
+    let top_path = dir.join(MANIFEST);
+    let top: Option<DatasetManifest> = if top_path.is_file() {
+        match manifest::read_json(&top_path) {
+            Ok(m) => Some(m),
+            Err(e) => {
+                r.problems.push(e.to_string());
+                None
+            }
+        }
+    } else {
+        r.problems.push(format!(
+            "{MANIFEST}: missing (not every sequence is done, or the final `camsim generate ... --resume` \
+             after the shards has not run)"
+        ));
+        None
+    };
+    match (&top, manifest::hash_file(&dir.join(DATASET_COPY))) {
+        (_, Err(_)) => r.problems.push(format!("{DATASET_COPY}: missing")),
+        (Some(t), Ok(e)) if e != t.dataset_toml => {
+            r.problems.push(format!("{DATASET_COPY}: SHA-256 or size differs from {MANIFEST}"))
+        }
+        _ => {}
+    }
+
+    // The sequences: those the manifest names (0..N) and those on disk.
+    let mut names: BTreeSet<String> = BTreeSet::new();
+    if let Some(t) = &top {
+        for i in 0..t.sequences {
+            let n = sequence_dir_name(i);
+            if !t.sequence_manifests.contains_key(&n) {
+                r.problems.push(format!("{MANIFEST}: does not list {n}"));
+            }
+            names.insert(n);
+        }
+        for n in t.sequence_manifests.keys() {
+            if !names.contains(n) {
+                r.problems.push(format!("{MANIFEST}: lists {n}, beyond its {} sequences", t.sequences));
+                names.insert(n.clone());
+            }
+        }
+    }
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| Error::io(dir, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with("sequence_") && entry.path().is_dir() {
+            names.insert(name);
+        } else if name != MANIFEST && name != DATASET_COPY {
+            r.notes.push(name);
+        }
+    }
+    r.notes.sort();
+
+    for name in &names {
+        let recorded = top.as_ref().and_then(|t| t.sequence_manifests.get(name));
+        sequence(&dir.join(name), name, recorded.map(String::as_str), top.is_some(), &mut r);
+    }
+    Ok(r)
+}
+
+/// Checks one sequence folder, adding its problems to `r`.
+fn sequence(dir: &Path, name: &str, recorded: Option<&str>, has_top: bool, r: &mut VerifyReport) {
+    if !dir.is_dir() {
+        r.problems.push(format!("{name}: missing"));
+        return;
+    }
+    r.sequences += 1;
+    let done = manifest::done_sha(dir);
+    if done.is_none() {
+        r.problems.push(format!("{name}: not done (no {DONE})"));
+    }
+    let path = dir.join(MANIFEST);
+    let sha = match manifest::hash_file(&path) {
+        Ok(e) => e.sha256,
+        Err(_) => {
+            r.problems.push(format!("{name}/{MANIFEST}: missing"));
+            return;
+        }
+    };
+    if done.as_ref().is_some_and(|d| *d != sha) {
+        r.problems.push(format!("{name}/{DONE}: records another SHA-256 than {MANIFEST}'s"));
+    }
+    match recorded {
+        Some(rec) if rec != sha => r.problems.push(format!(
+            "{name}/{MANIFEST}: SHA-256 {sha} differs from the top-level {MANIFEST}'s {rec}"
+        )),
+        None if has_top => r.problems.push(format!("{name}: not in the top-level {MANIFEST}")),
+        _ => {}
+    }
+    let m: SequenceManifest = match manifest::read_json(&path) {
+        Ok(m) => m,
+        Err(e) => {
+            r.problems.push(e.to_string());
+            return;
+        }
+    };
+    r.frames += m.frames as u64;
+    for k in 0..m.frames {
+        let prefix = format!("{}/", frame_dir_name(k));
+        if !m.files.keys().any(|f| f.starts_with(&prefix)) {
+            r.problems.push(format!("{name}: {MANIFEST} lists no file of {}", frame_dir_name(k)));
+        }
+    }
+    for (rel, want) in &m.files {
+        r.files += 1;
+        r.bytes += want.size;
+        match manifest::hash_file(&dir.join(rel)) {
+            Err(_) => r.problems.push(format!("{name}/{rel}: missing")),
+            Ok(got) if got.size != want.size => r.problems.push(format!(
+                "{name}/{rel}: size {} bytes, the manifest says {}",
+                got.size, want.size
+            )),
+            Ok(got) if got.sha256 != want.sha256 => {
+                r.problems.push(format!("{name}/{rel}: SHA-256 differs from the manifest (corrupted or changed)"))
+            }
+            Ok(_) => {}
+        }
+    }
+    match manifest::list_files(dir, false) {
+        Ok(files) => {
+            for rel in files {
+                if !m.files.contains_key(&rel) && !SEQUENCE_META.contains(&rel.as_str()) {
+                    r.problems.push(format!("{name}/{rel}: extra file, not in the manifest"));
+                }
+            }
+        }
+        Err(e) => r.problems.push(e.to_string()),
+    }
+}
