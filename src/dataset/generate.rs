@@ -265,7 +265,7 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
     }
 
     // Ground.
-    let ground_size = (6.0 * cam.distance_m.hi + 4.0 * size.hi).max(20.0);
+    let ground_size = (20.0 * cam.distance_m.hi + 4.0 * size.hi).max(100.0);
     let mut gd = Draws::new(seed, i, GROUND);
     let grey = gd.between(0.15, 0.7);
     let tint = DVec3::new(gd.between(0.85, 1.0), gd.between(0.85, 1.0), gd.between(0.85, 1.0));
@@ -318,7 +318,7 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
                 continue;
             }
             let t = (geo.centre_height - pos0.y) / dir.y;
-            if t <= 0.0 || t > 3.0 * dist {
+            if t < 0.3 * dist || t > 1.5 * dist {
                 continue;
             }
             let c0 = pos0 + dir * t;
