@@ -124,7 +124,15 @@ fn reference() -> &'static Path {
     let (_, out) = REF.get_or_init(|| {
         let st = setup(&spec_text(3, 64, 48, 2));
         let out = st.dir.path().join("ref");
-        ok(&camsim(&["generate", s(&st.spec), "--out", s(&out), "--threads", "1", "--quiet"]));
+        ok(&camsim(&[
+            "generate",
+            s(&st.spec),
+            "--out",
+            s(&out),
+            "--threads",
+            "1",
+            "--quiet",
+        ]));
         (st, out)
     });
     out
@@ -154,22 +162,38 @@ fn three_shards_merged_equal_one_run() {
     for i in 0..3 {
         let out = st.dir.path().join(format!("shard{i}"));
         let idx = i.to_string();
-        let o = camsim(&["generate", s(&st.spec), "--out", s(&out), "--shard-index", &idx, "--num-shards", "3", "--quiet"]);
+        let o = camsim(&[
+            "generate",
+            s(&st.spec),
+            "--out",
+            s(&out),
+            "--shard-index",
+            &idx,
+            "--num-shards",
+            "3",
+            "--quiet",
+        ]);
         ok(&o);
-        assert!(!out.join("manifest.json").exists(), "shard {i} alone wrote the top-level manifest");
+        assert!(
+            !out.join("manifest.json").exists(),
+            "shard {i} alone wrote the top-level manifest"
+        );
         let seq = format!("sequence_{i:06}");
         let names: Vec<String> = std::fs::read_dir(&out)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .filter(|n| n.starts_with("sequence_"))
             .collect();
-        assert_eq!(names, [seq.clone()], "shard {i} holds only its sequence");
+        assert_eq!(names, std::slice::from_ref(&seq), "shard {i} holds only its sequence");
         copy_dir(&out.join(&seq), &merged.join(&seq));
         std::fs::copy(out.join("dataset.toml"), merged.join("dataset.toml")).unwrap();
     }
     let o = camsim(&["generate", s(&st.spec), "--out", s(&merged), "--resume", "--quiet"]);
     ok(&o);
-    assert!(String::from_utf8_lossy(&o.stdout).contains("0 frames"), "the merge rendered frames again");
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("0 frames"),
+        "the merge rendered frames again"
+    );
     assert_same_tree(reference(), &merged);
 }
 
@@ -185,17 +209,29 @@ fn shard_from_slurm_and_kubernetes_variables() {
         .unwrap();
     ok(&o);
     assert!(out.join("sequence_000002/DONE").exists() && !out.join("sequence_000000").exists());
-    let o = command(&["generate", s(&st.spec), "--out", s(&out), "--num-shards", "3", "--quiet"])
-        .env("JOB_COMPLETION_INDEX", "1")
-        .output()
-        .unwrap();
+    let o = command(&[
+        "generate",
+        s(&st.spec),
+        "--out",
+        s(&out),
+        "--num-shards",
+        "3",
+        "--quiet",
+    ])
+    .env("JOB_COMPLETION_INDEX", "1")
+    .output()
+    .unwrap();
     ok(&o);
     assert!(out.join("sequence_000001/DONE").exists() && !out.join("sequence_000000").exists());
     let o = command(&["generate", s(&st.spec), "--out", s(&out), "--quiet"])
         .env("JOB_COMPLETION_INDEX", "1")
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2), "an index without --num-shards is a usage error");
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "an index without --num-shards is a usage error"
+    );
     assert!(String::from_utf8_lossy(&o.stderr).contains("--num-shards"));
 }
 
@@ -243,7 +279,14 @@ fn a_killed_run_resumes_to_the_uninterrupted_tree() {
     assert_eq!(o.status.code(), Some(2), "without --resume an existing run is refused");
     assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
 
-    ok(&camsim(&["generate", s(&st.spec), "--out", s(&out), "--resume", "--quiet"]));
+    ok(&camsim(&[
+        "generate",
+        s(&st.spec),
+        "--out",
+        s(&out),
+        "--resume",
+        "--quiet",
+    ]));
     ok(&camsim(&["verify", s(&out)]));
     assert_same_tree(&full, &out);
 }
@@ -266,7 +309,10 @@ fn verify_detects_corrupted_missing_and_extra_files() {
     let o = camsim(&["verify", s(&out)]);
     assert_eq!(o.status.code(), Some(1));
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("sequence_000001/frame_000002/image.png") && text.contains("SHA-256"), "{text}");
+    assert!(
+        text.contains("sequence_000001/frame_000002/image.png") && text.contains("SHA-256"),
+        "{text}"
+    );
 
     std::fs::write(&image, &good).unwrap();
     std::fs::remove_file(out.join("sequence_000000/annotations.json")).unwrap();
@@ -275,7 +321,10 @@ fn verify_detects_corrupted_missing_and_extra_files() {
     assert_eq!(o.status.code(), Some(1));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("sequence_000000/annotations.json: missing"), "{text}");
-    assert!(text.contains("sequence_000002/frame_000000/notes.txt: extra file"), "{text}");
+    assert!(
+        text.contains("sequence_000002/frame_000000/notes.txt: extra file"),
+        "{text}"
+    );
     assert!(!text.contains("image.png"), "the restored file is reported: {text}");
 
     std::fs::remove_file(out.join("sequence_000002/DONE")).unwrap();
@@ -305,7 +354,11 @@ fn every_generated_scene_loads_with_the_drawn_objects() {
         assert_eq!(scene.render.frames, 3);
         assert_eq!((scene.camera.width, scene.camera.height), (64, 48));
         for inst in &scene.instances[1..] {
-            assert!(["thing", "other thing"].contains(&inst.class.as_str()), "{}", inst.class);
+            assert!(
+                ["thing", "other thing"].contains(&inst.class.as_str()),
+                "{}",
+                inst.class
+            );
         }
         let seq = out.join(format!("sequence_{i:06}"));
         for k in 0..3 {
@@ -349,7 +402,12 @@ fn bad_dataset_files_are_rejected_with_a_located_message() {
         if !stderr.contains(&format!("{rel}:{line}:")) {
             problems.push(format!("no `{rel}:{line}:`"));
         }
-        problems.extend(expect.iter().filter(|e| !stderr.contains(*e)).map(|e| format!("lacks {e:?}")));
+        problems.extend(
+            expect
+                .iter()
+                .filter(|e| !stderr.contains(*e))
+                .map(|e| format!("lacks {e:?}")),
+        );
         if stderr.contains("panicked") {
             problems.push("panicked".into());
         }
@@ -372,7 +430,10 @@ fn the_example_dataset_file_is_valid() {
     // Rendering it takes about a minute: the file is validated and each sequence's scene loaded.
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dataset.toml");
     let s = camsim::dataset::spec::load(&spec).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!((s.sequences, s.frames_per_sequence, s.width, s.height, s.spp), (4, 8, 320, 240, 16));
+    assert_eq!(
+        (s.sequences, s.frames_per_sequence, s.width, s.height, s.spp),
+        (4, 8, 320, 240, 16)
+    );
     for i in 0..s.sequences {
         let g = camsim::dataset::generate::sequence_scene(&s, i);
         assert!(g.warnings.is_empty(), "{:?}", g.warnings);

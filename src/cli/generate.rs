@@ -57,9 +57,17 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
         .map_err(|e| Error::Runtime(format!("cannot start worker threads: {e}")))?;
     let r = pool.install(|| generate(&spec, &opts))?;
     let out = args.out.display();
-    let which = if shard.count == 1 { String::new() } else { format!(" of {}", shard.label()) };
+    let which = if shard.count == 1 {
+        String::new()
+    } else {
+        format!(" of {}", shard.label())
+    };
     let rate = r.frames_rendered as f64 / r.seconds.max(1e-9);
-    let skipped = if r.already_done > 0 { format!(", {} already done", r.already_done) } else { String::new() };
+    let skipped = if r.already_done > 0 {
+        format!(", {} already done", r.already_done)
+    } else {
+        String::new()
+    };
     let end = match &r.manifest {
         Some(m) => format!("all {} sequences done: {}", spec.sequences, m.display()),
         None => format!(

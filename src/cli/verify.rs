@@ -32,5 +32,8 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     for p in &r.problems {
         println!("mismatch: {p}");
     }
-    Err(Error::Runtime(format!("{dir}: {} problem(s) ({summary})", r.problems.len())))
+    Err(Error::Runtime(format!(
+        "{dir}: {} problem(s) ({summary})",
+        r.problems.len()
+    )))
 }

@@ -170,14 +170,17 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
     let az = cd.between(0.0, std::f64::consts::TAU);
     let size = spec.objects.size_m;
     let target = DVec3::new(0.0, 0.25 * (size.lo + size.hi), 0.0);
-    let offset = |az: f64, elev: f64, d: f64| DVec3::new(d * elev.cos() * az.sin(), d * elev.sin(), d * elev.cos() * az.cos());
+    let offset =
+        |az: f64, elev: f64, d: f64| DVec3::new(d * elev.cos() * az.sin(), d * elev.sin(), d * elev.cos() * az.cos());
     let pos0 = target + offset(az, elev, dist);
     let trajectory = cam.trajectories[cd.index(cam.trajectories.len())];
     let cam_keys: Vec<PathKey> = match trajectory {
         Trajectory::Static => vec![PathKey { t: 0.0, p: pos0 }],
         Trajectory::Orbit => {
             let w = cd.range(cam.orbit_speed_deg_s).to_radians() * if cd.chance(0.5) { 1.0 } else { -1.0 };
-            let segments = ((w.abs() * (t1 - t0)) / 5f64.to_radians()).ceil().clamp(1.0, 2.0 * (m as f64 + 2.0)) as u32;
+            let segments = ((w.abs() * (t1 - t0)) / 5f64.to_radians())
+                .ceil()
+                .clamp(1.0, 2.0 * (m as f64 + 2.0)) as u32;
             (0..=segments)
                 .map(|j| {
                     let t = t0 + (t1 - t0) * j as f64 / segments as f64;
@@ -207,13 +210,19 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
             let mut keys = vec![PathKey { t: 0.0, p: pos0 }];
             let mut p = pos0;
             for j in 1..=segments {
-                let dir = DVec3::new(cd.between(-1.0, 1.0), 0.3 * cd.between(-1.0, 1.0), cd.between(-1.0, 1.0))
-                    .try_normalize()
-                    .unwrap_or(DVec3::X);
+                let dir = DVec3::new(
+                    cd.between(-1.0, 1.0),
+                    0.3 * cd.between(-1.0, 1.0),
+                    cd.between(-1.0, 1.0),
+                )
+                .try_normalize()
+                .unwrap_or(DVec3::X);
                 let o = p + dir * v * dt - target;
                 // Stay around the centre: 0.4 to 2 times the distance, 2 to 80 degrees up.
                 let r = o.length().clamp(0.4 * dist, 2.0 * dist);
-                let e = (o.y / o.length().max(1e-9)).asin().clamp(2f64.to_radians(), 80f64.to_radians());
+                let e = (o.y / o.length().max(1e-9))
+                    .asin()
+                    .clamp(2f64.to_radians(), 80f64.to_radians());
                 let a = o.x.atan2(o.z);
                 p = target + offset(a, e, r);
                 keys.push(PathKey { t: j as f64 * dt, p });
@@ -235,7 +244,10 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
         out,
         "# Sequence {i} of a camsim dataset (seed {seed}), written by `camsim generate` from {}.\n\
          # Re-render it with `camsim render scene.toml`. Trajectory: {trajectory:?}.",
-        spec.source.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+        spec.source
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
     )
     .ok();
     let render_seed = Draws::new(seed, i, RENDER).next_u64() & (i64::MAX as u64);
@@ -248,7 +260,14 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
     )
     .ok();
     writeln!(out, "\n[sensor]\npreset = \"{}\"", spec.sensor_preset).ok();
-    writeln!(out, "\n[camera]\nresolution = [{}, {}]\nfocal_length_mm = {}", spec.width, spec.height, num(focal)).ok();
+    writeln!(
+        out,
+        "\n[camera]\nresolution = [{}, {}]\nfocal_length_mm = {}",
+        spec.width,
+        spec.height,
+        num(focal)
+    )
+    .ok();
     match (&cam.sensor, cam.sensor_width_mm) {
         (Some(s), _) => writeln!(out, "sensor = \"{s}\"").ok(),
         (None, Some(w)) => writeln!(out, "sensor_width_mm = {}", num(w)).ok(),
@@ -259,7 +278,14 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
     } else {
         writeln!(out, "keyframes = [").ok();
         for k in &cam_keys {
-            writeln!(out, "    {{ time_s = {:?}, position = {}, look_at = {} }},", k.t, v3(k.p), v3(target)).ok();
+            writeln!(
+                out,
+                "    {{ time_s = {:?}, position = {}, look_at = {} }},",
+                k.t,
+                v3(k.p),
+                v3(target)
+            )
+            .ok();
         }
         writeln!(out, "]").ok();
     }
@@ -361,7 +387,12 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
         if !own_material {
             writeln!(out, "\n[materials.{name}]\n{}", material(spec, &mut md)).ok();
         }
-        writeln!(out, "\n[[object]]\nname = \"{name}\"\nclass = {}", toml::Value::String(class).to_string()).ok();
+        writeln!(
+            out,
+            "\n[[object]]\nname = \"{name}\"\nclass = {}",
+            toml::Value::String(class)
+        )
+        .ok();
         out.push_str(&geo.keys);
         if !own_material {
             writeln!(out, "material = \"{name}\"").ok();
@@ -371,7 +402,9 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
         let base = DVec3::new(c0.x, 0.0, c0.z);
         let translate = |p: DVec3, yaw: f64| p + rot_y(geo.origin, yaw);
         if moving {
-            let segments = ((spin.abs() * (t1 - t0)) / 90.0).ceil().clamp(1.0, 2.0 * m as f64 + 4.0) as u32;
+            let segments = ((spin.abs() * (t1 - t0)) / 90.0)
+                .ceil()
+                .clamp(1.0, 2.0 * m as f64 + 4.0) as u32;
             writeln!(out, "keyframes = [").ok();
             for j in 0..=segments {
                 let t = t0 + (t1 - t0) * j as f64 / segments as f64;
@@ -390,7 +423,13 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
             }
             writeln!(out, "]").ok();
         } else {
-            writeln!(out, "translate = {}\nrotate_deg = [0.0, {}, 0.0]", v3(translate(base, yaw0)), num(yaw0)).ok();
+            writeln!(
+                out,
+                "translate = {}\nrotate_deg = [0.0, {}, 0.0]",
+                v3(translate(base, yaw0)),
+                num(yaw0)
+            )
+            .ok();
             if let Some(s) = geo.scale {
                 writeln!(out, "scale = {}", num(s)).ok();
             }
@@ -441,9 +480,11 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
     let points = d.int(ls.point_lights.lo, ls.point_lights.hi);
     let horizontal = (pos0 - target).with_y(0.0).length().max(1.0);
     let inside = |p: DVec3| {
-        check_times
-            .iter()
-            .any(|&t| placed.iter().any(|o| path_at(&o.centre, t).distance(p) < o.radius + 0.05))
+        check_times.iter().any(|&t| {
+            placed
+                .iter()
+                .any(|o| path_at(&o.centre, t).distance(p) < o.radius + 0.05)
+        })
     };
     for j in 0..points {
         let mut spot = None;
@@ -459,7 +500,10 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
         let cd = d.range(ls.point_intensity_cd);
         let warm = DVec3::new(1.0, 0.75, 0.5).lerp(DVec3::ONE, d.uniform());
         let Some(p) = spot else {
-            warnings.push(format!("sequence {i}: point light {} left out: every position tried is inside an object", j + 1));
+            warnings.push(format!(
+                "sequence {i}: point light {} left out: every position tried is inside an object",
+                j + 1
+            ));
             continue;
         };
         writeln!(
@@ -543,9 +587,17 @@ fn shape_geometry(spec: &DatasetSpec, shape: usize, s: f64, d: &mut Draws) -> Sh
             let k = d.index(3);
             e.swap(0, k);
             let e = DVec3::from_array(e);
-            centred(format!("type = \"box\"\nsize = {}\n", v3(e)), 0.5 * e.length(), 0.5 * e.y)
+            centred(
+                format!("type = \"box\"\nsize = {}\n", v3(e)),
+                0.5 * e.length(),
+                0.5 * e.y,
+            )
         }
-        Primitive::Sphere => centred(format!("type = \"sphere\"\nradius = {}\n", num(0.5 * s)), 0.5 * s, 0.5 * s),
+        Primitive::Sphere => centred(
+            format!("type = \"sphere\"\nradius = {}\n", num(0.5 * s)),
+            0.5 * s,
+            0.5 * s,
+        ),
         Primitive::Cylinder => {
             let (r, h) = if d.chance(0.5) {
                 (0.5 * s * d.between(0.3, 1.0), s)
@@ -570,7 +622,11 @@ fn shape_geometry(spec: &DatasetSpec, shape: usize, s: f64, d: &mut Draws) -> Sh
                 0.5 * h,
             )
         }
-        Primitive::Disk => centred(format!("type = \"disk\"\nradius = {}\n", num(0.5 * s)), 0.5 * s, 0.5 * s),
+        Primitive::Disk => centred(
+            format!("type = \"disk\"\nradius = {}\n", num(0.5 * s)),
+            0.5 * s,
+            0.5 * s,
+        ),
     }
 }
 
@@ -602,7 +658,11 @@ fn material(spec: &DatasetSpec, d: &mut Draws) -> String {
                 [0.56, 0.57, 0.58],
             ];
             let c = DVec3::from_array(METALS[d.index(METALS.len())]);
-            format!("type = \"conductor\"\ncolor = {}\nroughness = {}", v3(c), num(d.range(ms.roughness)))
+            format!(
+                "type = \"conductor\"\ncolor = {}\nroughness = {}",
+                v3(c),
+                num(d.range(ms.roughness))
+            )
         }
         MaterialKind::Mirror => {
             let g = d.between(0.85, 0.98);
@@ -671,7 +731,11 @@ fn rot_y(v: DVec3, yaw_deg: f64) -> DVec3 {
 fn num(x: f64) -> String {
     let s = format!("{x:.6}");
     let s = s.trim_end_matches('0');
-    let s = if s.ends_with('.') { format!("{s}0") } else { s.to_string() };
+    let s = if s.ends_with('.') {
+        format!("{s}0")
+    } else {
+        s.to_string()
+    };
     if s == "-0.0" { "0.0".to_string() } else { s }
 }
 
@@ -697,7 +761,8 @@ mod tests {
             assert_eq!(sequence_scene_toml(&s, i), sequence_scene_toml(&s, i));
         }
         assert_ne!(sequence_scene_toml(&s, 0), sequence_scene_toml(&s, 1));
-        let other = spec("[dataset]\nseed = 8\n[camera]\ntrajectory = [\"static\", \"orbit\", \"dolly\", \"random\"]\n");
+        let other =
+            spec("[dataset]\nseed = 8\n[camera]\ntrajectory = [\"static\", \"orbit\", \"dolly\", \"random\"]\n");
         assert_ne!(sequence_scene_toml(&s, 0), sequence_scene_toml(&other, 0));
     }
 

@@ -100,7 +100,11 @@ fn walk(dir: &Path, prefix: &str, skip_hidden: bool, out: &mut Vec<String>) -> R
         if skip_hidden && name.starts_with('.') {
             continue;
         }
-        let rel = if prefix.is_empty() { name.clone() } else { format!("{prefix}/{name}") };
+        let rel = if prefix.is_empty() {
+            name.clone()
+        } else {
+            format!("{prefix}/{name}")
+        };
         let kind = entry.file_type().map_err(|e| Error::io(entry.path(), e))?;
         if kind.is_dir() {
             walk(&entry.path(), &rel, skip_hidden, out)?;
@@ -139,7 +143,8 @@ pub fn to_json<T: Serialize>(value: &T, what: &Path) -> Result<Vec<u8>> {
 /// Reads a JSON manifest.
 pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    serde_json::from_slice(&bytes).map_err(|e| Error::Runtime(format!("{}: not a camsim manifest: {e}", path.display())))
+    serde_json::from_slice(&bytes)
+        .map_err(|e| Error::Runtime(format!("{}: not a camsim manifest: {e}", path.display())))
 }
 
 /// Writes `manifest.json` and then `DONE` (holding the manifest's SHA-256) into the sequence
@@ -156,7 +161,9 @@ pub fn finish_sequence(dir: &Path, sequence: u32, frames: u32) -> Result<String>
 
 /// The SHA-256 a sequence's `DONE` marker records, if the marker exists.
 pub fn done_sha(dir: &Path) -> Option<String> {
-    std::fs::read_to_string(dir.join(DONE)).ok().map(|s| s.trim().to_string())
+    std::fs::read_to_string(dir.join(DONE))
+        .ok()
+        .map(|s| s.trim().to_string())
 }
 
 /// The top-level manifest of `out` for `sequences` done sequences (each `DONE`).
@@ -189,8 +196,14 @@ mod tests {
 
     #[test]
     fn sha256_of_known_inputs() {
-        assert_eq!(hash_bytes(b""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-        assert_eq!(hash_bytes(b"abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+        assert_eq!(
+            hash_bytes(b""),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"
+        );
+        assert_eq!(
+            hash_bytes(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
     }
 
     #[test]

@@ -61,7 +61,10 @@ pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions) -> Result<GenerateRe
     let start = Instant::now();
     let out = &opts.out;
     if out.exists() && !out.is_dir() {
-        return Err(Error::Usage(format!("--out {}: exists and is not a folder", out.display())));
+        return Err(Error::Usage(format!(
+            "--out {}: exists and is not a folder",
+            out.display()
+        )));
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mine: Vec<u32> = opts.shard.sequences(spec.sequences).collect();
@@ -76,7 +79,11 @@ pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions) -> Result<GenerateRe
              run (done sequences are kept, unfinished ones completed), or choose another --out",
             out.display(),
             started.len(),
-            if opts.shard.count == 1 { "dataset".to_string() } else { opts.shard.label() },
+            if opts.shard.count == 1 {
+                "dataset".to_string()
+            } else {
+                opts.shard.label()
+            },
             started[0],
             if started.len() > 1 { ", ..." } else { "" }
         )));
@@ -95,10 +102,16 @@ pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions) -> Result<GenerateRe
         if is_done(&dir) {
             report.already_done += 1;
         } else {
-            todo += (0..m).filter(|&k| !dir.join(bundle::frame_dir_name(k)).is_dir()).count() as u64;
+            todo += (0..m)
+                .filter(|&k| !dir.join(bundle::frame_dir_name(k)).is_dir())
+                .count() as u64;
         }
     }
-    let bar = if opts.progress { ProgressBar::new(todo) } else { ProgressBar::hidden() };
+    let bar = if opts.progress {
+        ProgressBar::new(todo)
+    } else {
+        ProgressBar::hidden()
+    };
     bar.set_style(
         ProgressStyle::with_template("{prefix} [{bar:32}] {pos}/{len} frames {per_sec} eta {eta}")
             .expect("static template")
@@ -125,7 +138,9 @@ pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions) -> Result<GenerateRe
     }
     bar.finish_and_clear();
 
-    report.dataset_done = (0..spec.sequences).filter(|&i| is_done(&out.join(sequence_dir_name(i)))).count() as u32;
+    report.dataset_done = (0..spec.sequences)
+        .filter(|&i| is_done(&out.join(sequence_dir_name(i))))
+        .count() as u32;
     if report.dataset_done == spec.sequences {
         report.manifest = Some(manifest::write_dataset_manifest(out, spec.sequences, m)?);
     }
@@ -144,7 +159,9 @@ fn check_or_write_copy(spec: &DatasetSpec, out: &Path) -> Result<()> {
             copy.display(),
             spec.source.display()
         ))),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => crate::image::io::write_atomic(&copy, spec.text.as_bytes()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            crate::image::io::write_atomic(&copy, spec.text.as_bytes())
+        }
         Err(e) => Err(Error::io(&copy, e)),
     }
 }

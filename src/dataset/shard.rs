@@ -59,7 +59,9 @@ pub fn resolve(
             None => Ok(None),
             Some(s) if s.trim().is_empty() => Ok(None),
             Some(s) => s.trim().parse::<u64>().map(Some).map_err(|_| {
-                Error::Usage(format!("environment variable {name}={s:?} is not a non-negative integer"))
+                Error::Usage(format!(
+                    "environment variable {name}={s:?} is not a non-negative integer"
+                ))
             }),
         }
     };
@@ -105,7 +107,10 @@ pub fn resolve(
         }
     };
     if count == 0 || count > u32::MAX as u64 {
-        return Err(Error::Usage(format!("the number of shards must be in [1, {}], got {count}", u32::MAX)));
+        return Err(Error::Usage(format!(
+            "the number of shards must be in [1, {}], got {count}",
+            u32::MAX
+        )));
     }
     if index >= count {
         return Err(Error::Usage(format!(
@@ -133,13 +138,27 @@ mod tests {
 
     #[test]
     fn flags_win_over_the_environment() {
-        let (s, src) = run(Some(1), Some(3), &[("SLURM_ARRAY_TASK_ID", "2"), ("SLURM_ARRAY_TASK_COUNT", "4")]).unwrap();
+        let (s, src) = run(
+            Some(1),
+            Some(3),
+            &[("SLURM_ARRAY_TASK_ID", "2"), ("SLURM_ARRAY_TASK_COUNT", "4")],
+        )
+        .unwrap();
         assert_eq!((s, src), (Shard { index: 1, count: 3 }, ShardSource::Flags));
     }
 
     #[test]
     fn slurm_and_kubernetes_variables() {
-        let (s, _) = run(None, None, &[("SLURM_ARRAY_TASK_ID", "5"), ("SLURM_ARRAY_TASK_MIN", "4"), ("SLURM_ARRAY_TASK_COUNT", "3")]).unwrap();
+        let (s, _) = run(
+            None,
+            None,
+            &[
+                ("SLURM_ARRAY_TASK_ID", "5"),
+                ("SLURM_ARRAY_TASK_MIN", "4"),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ],
+        )
+        .unwrap();
         assert_eq!(s, Shard { index: 1, count: 3 });
         let (s, _) = run(None, Some(8), &[("SLURM_ARRAY_TASK_ID", "7")]).unwrap();
         assert_eq!(s, Shard { index: 7, count: 8 });
@@ -155,7 +174,9 @@ mod tests {
 
     #[test]
     fn shards_partition_the_sequences() {
-        let shards: Vec<Vec<u32>> = (0..3).map(|i| Shard { index: i, count: 3 }.sequences(8).collect()).collect();
+        let shards: Vec<Vec<u32>> = (0..3)
+            .map(|i| Shard { index: i, count: 3 }.sequences(8).collect())
+            .collect();
         assert_eq!(shards, vec![vec![0, 3, 6], vec![1, 4, 7], vec![2, 5]]);
         assert!(Shard { index: 2, count: 3 }.contains(5));
     }

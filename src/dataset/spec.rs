@@ -395,7 +395,10 @@ impl DatasetSpec {
 /// Loads and validates the dataset file at `path`.
 pub fn load(path: &Path) -> Result<DatasetSpec> {
     if path.is_dir() {
-        return Err(Error::Usage(format!("{}: is a folder, not a dataset file", path.display())));
+        return Err(Error::Usage(format!(
+            "{}: is a folder, not a dataset file",
+            path.display()
+        )));
     }
     let bytes = std::fs::read(path).map_err(|e| match e.kind() {
         std::io::ErrorKind::NotFound => Error::Usage(format!("{}: dataset file not found", path.display())),
@@ -404,7 +407,12 @@ pub fn load(path: &Path) -> Result<DatasetSpec> {
     let text = String::from_utf8(bytes).map_err(|e| {
         let valid = e.utf8_error().valid_up_to();
         let prefix = String::from_utf8_lossy(&e.as_bytes()[..valid]).into_owned();
-        Error::at_offset(path, &prefix, valid, "the file is not valid UTF-8 text (dataset files are UTF-8 TOML)")
+        Error::at_offset(
+            path,
+            &prefix,
+            valid,
+            "the file is not valid UTF-8 text (dataset files are UTF-8 TOML)",
+        )
     })?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     load_str(&text, path, &dir)
@@ -446,7 +454,9 @@ pub fn load_str(text: &str, file: &Path, dir: &Path) -> Result<DatasetSpec> {
     let materials = materials(&v, desc.materials.as_ref().map(|t| t.get_ref()))?;
     let lighting = lighting(&v, desc.lighting.as_ref().map(|t| t.get_ref()))?;
     let sensor_preset = match desc.sensor.as_ref().and_then(|s| s.get_ref().preset.as_ref()) {
-        Some(p) => ctx.choice(p, "preset", crate::sensor::presets::PRESET_NAMES)?.to_string(),
+        Some(p) => ctx
+            .choice(p, "preset", crate::sensor::presets::PRESET_NAMES)?
+            .to_string(),
         None => "ideal".to_string(),
     };
     Ok(DatasetSpec {
@@ -588,7 +598,14 @@ fn objects(v: &V, t: Option<&ObjectsTable>) -> Result<ObjectsSpec> {
         meshes,
         size_m: v.range(&t.size_m, "size_m", 0.001, 1000.0, (0.3, 1.2))?,
         classes,
-        motion_probability: v.num(&t.motion_probability, "motion_probability", 0.0, 1.0, 0.3, "a probability")?,
+        motion_probability: v.num(
+            &t.motion_probability,
+            "motion_probability",
+            0.0,
+            1.0,
+            0.3,
+            "a probability",
+        )?,
         speed_m_s: v.range(&t.speed_m_s, "speed_m_s", 0.0, 1000.0, (0.1, 1.0))?,
         angular_speed_deg_s: v.range(&t.angular_speed_deg_s, "angular_speed_deg_s", 0.0, 36000.0, (0.0, 90.0))?,
         keep_mesh_materials: t.keep_mesh_materials.as_ref().is_some_and(|b| *b.get_ref()),
@@ -599,21 +616,38 @@ fn objects(v: &V, t: Option<&ObjectsTable>) -> Result<ObjectsSpec> {
 fn mesh(ctx: &Ctx, p: &Sp<String>) -> Result<MeshSpec> {
     let path = ctx.existing_path(p, "meshes")?;
     let path = std::fs::canonicalize(&path).map_err(|e| Error::io(&path, e))?;
-    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
     let kind = match ext.as_str() {
         "obj" => "obj",
         "gltf" | "glb" => "gltf",
         _ => {
             return Err(ctx.err(
                 p.span(),
-                format!("key `meshes`: expected an .obj, .gltf or .glb file, got {}", p.get_ref()),
+                format!(
+                    "key `meshes`: expected an .obj, .gltf or .glb file, got {}",
+                    p.get_ref()
+                ),
             ));
         }
     };
-    let scene = probe_scene(&format!("[[object]]\ntype = \"{kind}\"\npath = {}\n", toml_string(&path)))
-        .map_err(|e| ctx.err(p.span(), format!("key `meshes`: {}: {}", p.get_ref(), inner_message(&e))))?;
+    let scene = probe_scene(&format!(
+        "[[object]]\ntype = \"{kind}\"\npath = {}\n",
+        toml_string(&path)
+    ))
+    .map_err(|e| {
+        ctx.err(
+            p.span(),
+            format!("key `meshes`: {}: {}", p.get_ref(), inner_message(&e)),
+        )
+    })?;
     let (lo, hi) = scene.bounds();
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     Ok(MeshSpec {
         path,
         kind,
@@ -632,7 +666,12 @@ fn image(ctx: &Ctx, p: &Sp<String>) -> Result<PathBuf> {
          [[object]]\ntype = \"quad\"\nsize = [1.0, 1.0]\nmaterial = \"m\"\n",
         toml_string(&path)
     ))
-    .map_err(|e| ctx.err(p.span(), format!("key `images`: {}: {}", p.get_ref(), inner_message(&e))))?;
+    .map_err(|e| {
+        ctx.err(
+            p.span(),
+            format!("key `images`: {}: {}", p.get_ref(), inner_message(&e)),
+        )
+    })?;
     Ok(path)
 }
 
@@ -701,7 +740,12 @@ fn materials(v: &V, t: Option<&MaterialsTable>) -> Result<MaterialsSpec> {
     }
     let textures = match &t.textures {
         None if images.is_empty() => vec![TextureKind::Checker, TextureKind::Grid, TextureKind::Noise],
-        None => vec![TextureKind::Checker, TextureKind::Grid, TextureKind::Noise, TextureKind::Image],
+        None => vec![
+            TextureKind::Checker,
+            TextureKind::Grid,
+            TextureKind::Noise,
+            TextureKind::Image,
+        ],
         Some(list) => {
             let mut out = Vec::new();
             for s in list.get_ref() {
@@ -716,17 +760,21 @@ fn materials(v: &V, t: Option<&MaterialsTable>) -> Result<MaterialsSpec> {
                     )
                 })?;
                 if k == TextureKind::Image && images.is_empty() {
-                    return Err(ctx.err(
-                        s.span(),
-                        "key `textures`: \"image\" needs image files in `images`",
-                    ));
+                    return Err(ctx.err(s.span(), "key `textures`: \"image\" needs image files in `images`"));
                 }
                 out.push(k);
             }
             out
         }
     };
-    let texture_probability = v.num(&t.texture_probability, "texture_probability", 0.0, 1.0, 0.5, "a probability")?;
+    let texture_probability = v.num(
+        &t.texture_probability,
+        "texture_probability",
+        0.0,
+        1.0,
+        0.5,
+        "a probability",
+    )?;
     if textures.is_empty() && texture_probability > 0.0 {
         let span = t.textures.as_ref().map_or(0..0, |s| s.span());
         return Err(ctx.err(
@@ -748,7 +796,13 @@ fn lighting(v: &V, t: Option<&LightingTable>) -> Result<LightingSpec> {
     let t = t.unwrap_or(&default);
     Ok(LightingSpec {
         sun_probability: v.num(&t.sun_probability, "sun_probability", 0.0, 1.0, 1.0, "a probability")?,
-        sun_illuminance_lux: v.range(&t.sun_illuminance_lux, "sun_illuminance_lux", 0.0, 2e5, (10_000.0, 100_000.0))?,
+        sun_illuminance_lux: v.range(
+            &t.sun_illuminance_lux,
+            "sun_illuminance_lux",
+            0.0,
+            2e5,
+            (10_000.0, 100_000.0),
+        )?,
         sun_elevation_deg: v.range(&t.sun_elevation_deg, "sun_elevation_deg", 1.0, 90.0, (20.0, 70.0))?,
         sky_probability: v.num(&t.sky_probability, "sky_probability", 0.0, 1.0, 1.0, "a probability")?,
         sky_luminance_nits: v.range(&t.sky_luminance_nits, "sky_luminance_nits", 0.0, 1e5, (1000.0, 8000.0))?,
@@ -788,7 +842,9 @@ impl V<'_> {
 
     /// A range `[a, b]` of finite numbers with `lo <= a <= b <= hi`, or `default`.
     fn range(&self, v: &Option<Sp<Vec<f64>>>, key: &str, lo: f64, hi: f64, default: (f64, f64)) -> Result<Interval> {
-        let Some(v) = v else { return Ok(Interval::new(default.0, default.1)) };
+        let Some(v) = v else {
+            return Ok(Interval::new(default.0, default.1));
+        };
         let err = |msg: String| Err(self.ctx.err(v.span(), format!("key `{key}`: {msg}")));
         let [a, b] = v.get_ref().as_slice() else {
             return err(format!(
@@ -833,7 +889,13 @@ impl V<'_> {
     }
 
     /// A name or a non-empty list of names, each one of `choices`.
-    fn names<T>(&self, v: &Sp<toml::Value>, key: &str, choices: &[&str], parse: fn(&str) -> Option<T>) -> Result<Vec<T>> {
+    fn names<T>(
+        &self,
+        v: &Sp<toml::Value>,
+        key: &str,
+        choices: &[&str],
+        parse: fn(&str) -> Option<T>,
+    ) -> Result<Vec<T>> {
         let expected = || format!("key `{key}`: expected one of {} or a list of them", quoted(choices));
         let items: Vec<&toml::Value> = match v.get_ref() {
             toml::Value::Array(a) if !a.is_empty() => a.iter().collect(),
@@ -843,7 +905,9 @@ impl V<'_> {
         items
             .into_iter()
             .map(|x| match x {
-                toml::Value::String(s) => parse(s).ok_or_else(|| self.ctx.err(v.span(), format!("{}, got \"{s}\"", expected()))),
+                toml::Value::String(s) => {
+                    parse(s).ok_or_else(|| self.ctx.err(v.span(), format!("{}, got \"{s}\"", expected())))
+                }
                 other => Err(self.ctx.err(v.span(), format!("{}, got {other}", expected()))),
             })
             .collect()
@@ -861,7 +925,10 @@ mod tests {
     #[test]
     fn an_empty_file_is_the_default_dataset() {
         let s = load("").unwrap();
-        assert_eq!((s.sequences, s.frames_per_sequence, s.width, s.height), (4, 8, 320, 240));
+        assert_eq!(
+            (s.sequences, s.frames_per_sequence, s.width, s.height),
+            (4, 8, 320, 240)
+        );
         assert_eq!(s.camera.trajectories, vec![Trajectory::Static]);
         assert_eq!(s.objects.types.len(), 5);
         assert_eq!(s.sensor_preset, "ideal");
@@ -871,14 +938,23 @@ mod tests {
     #[test]
     fn errors_are_located_and_name_the_key() {
         let e = load("[objects]\ncount = [5, 2]\n").unwrap_err().to_string();
-        assert!(e.starts_with("d.toml:2:9:") && e.contains("`count`") && e.contains("lo <= hi"), "{e}");
-        let e = load("[camera]\ntrajectory = [\"orbit\", \"spin\"]\n").unwrap_err().to_string();
+        assert!(
+            e.starts_with("d.toml:2:9:") && e.contains("`count`") && e.contains("lo <= hi"),
+            "{e}"
+        );
+        let e = load("[camera]\ntrajectory = [\"orbit\", \"spin\"]\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("d.toml:2:14:") && e.contains("\"spin\""), "{e}");
         let e = load("[dataset]\nsequence = 3\n").unwrap_err().to_string();
         assert!(e.starts_with("d.toml:2:1:") && e.contains("`sequences`"), "{e}");
-        let e = load("[materials]\ntypes = { lambertian = 0 }\n").unwrap_err().to_string();
+        let e = load("[materials]\ntypes = { lambertian = 0 }\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("at least one material type"), "{e}");
-        let e = load("[lighting]\nsun_illuminance_lux = [1e3, 1e9]\n").unwrap_err().to_string();
+        let e = load("[lighting]\nsun_illuminance_lux = [1e3, 1e9]\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("`sun_illuminance_lux`") && e.contains("1000000000"), "{e}");
     }
 

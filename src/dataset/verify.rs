@@ -4,9 +4,7 @@
 
 use crate::dataset::bundle::frame_dir_name;
 use crate::dataset::generate::sequence_dir_name;
-use crate::dataset::manifest::{
-    self, DATASET_COPY, DONE, DatasetManifest, MANIFEST, SEQUENCE_META, SequenceManifest,
-};
+use crate::dataset::manifest::{self, DATASET_COPY, DONE, DatasetManifest, MANIFEST, SEQUENCE_META, SequenceManifest};
 use crate::error::{Error, Result};
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -59,9 +57,9 @@ pub fn verify(dir: &Path) -> Result<VerifyReport> {
     };
     match (&top, manifest::hash_file(&dir.join(DATASET_COPY))) {
         (_, Err(_)) => r.problems.push(format!("{DATASET_COPY}: missing")),
-        (Some(t), Ok(e)) if e != t.dataset_toml => {
-            r.problems.push(format!("{DATASET_COPY}: SHA-256 or size differs from {MANIFEST}"))
-        }
+        (Some(t), Ok(e)) if e != t.dataset_toml => r
+            .problems
+            .push(format!("{DATASET_COPY}: SHA-256 or size differs from {MANIFEST}")),
         _ => {}
     }
 
@@ -77,7 +75,8 @@ pub fn verify(dir: &Path) -> Result<VerifyReport> {
         }
         for n in t.sequence_manifests.keys() {
             if !names.contains(n) {
-                r.problems.push(format!("{MANIFEST}: lists {n}, beyond its {} sequences", t.sequences));
+                r.problems
+                    .push(format!("{MANIFEST}: lists {n}, beyond its {} sequences", t.sequences));
                 names.insert(n.clone());
             }
         }
@@ -96,7 +95,13 @@ pub fn verify(dir: &Path) -> Result<VerifyReport> {
 
     for name in &names {
         let recorded = top.as_ref().and_then(|t| t.sequence_manifests.get(name));
-        sequence(&dir.join(name), name, recorded.map(String::as_str), top.is_some(), &mut r);
+        sequence(
+            &dir.join(name),
+            name,
+            recorded.map(String::as_str),
+            top.is_some(),
+            &mut r,
+        );
     }
     Ok(r)
 }
@@ -121,7 +126,8 @@ fn sequence(dir: &Path, name: &str, recorded: Option<&str>, has_top: bool, r: &m
         }
     };
     if done.as_ref().is_some_and(|d| *d != sha) {
-        r.problems.push(format!("{name}/{DONE}: records another SHA-256 than {MANIFEST}'s"));
+        r.problems
+            .push(format!("{name}/{DONE}: records another SHA-256 than {MANIFEST}'s"));
     }
     match recorded {
         Some(rec) if rec != sha => r.problems.push(format!(
@@ -141,7 +147,8 @@ fn sequence(dir: &Path, name: &str, recorded: Option<&str>, has_top: bool, r: &m
     for k in 0..m.frames {
         let prefix = format!("{}/", frame_dir_name(k));
         if !m.files.keys().any(|f| f.starts_with(&prefix)) {
-            r.problems.push(format!("{name}: {MANIFEST} lists no file of {}", frame_dir_name(k)));
+            r.problems
+                .push(format!("{name}: {MANIFEST} lists no file of {}", frame_dir_name(k)));
         }
     }
     for (rel, want) in &m.files {
@@ -153,9 +160,9 @@ fn sequence(dir: &Path, name: &str, recorded: Option<&str>, has_top: bool, r: &m
                 "{name}/{rel}: size {} bytes, the manifest says {}",
                 got.size, want.size
             )),
-            Ok(got) if got.sha256 != want.sha256 => {
-                r.problems.push(format!("{name}/{rel}: SHA-256 differs from the manifest (corrupted or changed)"))
-            }
+            Ok(got) if got.sha256 != want.sha256 => r.problems.push(format!(
+                "{name}/{rel}: SHA-256 differs from the manifest (corrupted or changed)"
+            )),
             Ok(_) => {}
         }
     }
@@ -163,7 +170,8 @@ fn sequence(dir: &Path, name: &str, recorded: Option<&str>, has_top: bool, r: &m
         Ok(files) => {
             for rel in files {
                 if !m.files.contains_key(&rel) && !SEQUENCE_META.contains(&rel.as_str()) {
-                    r.problems.push(format!("{name}/{rel}: extra file, not in the manifest"));
+                    r.problems
+                        .push(format!("{name}/{rel}: extra file, not in the manifest"));
                 }
             }
         }
