@@ -614,8 +614,7 @@ fn objects(v: &V, t: Option<&ObjectsTable>) -> Result<ObjectsSpec> {
 
 /// Checks a mesh file by loading it in a one-object scene, and measures its bounds.
 fn mesh(ctx: &Ctx, p: &Sp<String>) -> Result<MeshSpec> {
-    let path = ctx.existing_path(p, "meshes")?;
-    let path = std::fs::canonicalize(&path).map_err(|e| Error::io(&path, e))?;
+    let path = existing(ctx, p, "meshes")?;
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
@@ -657,10 +656,24 @@ fn mesh(ctx: &Ctx, p: &Sp<String>) -> Result<MeshSpec> {
     })
 }
 
+/// A path relative to the dataset file that must exist, made absolute.
+fn existing(ctx: &Ctx, p: &Sp<String>, key: &str) -> Result<PathBuf> {
+    let path = ctx.dir.join(p.get_ref());
+    if !path.is_file() {
+        return Err(ctx.err(
+            p.span(),
+            format!(
+                "key `{key}`: file not found: {} (paths are relative to the dataset file)",
+                path.display()
+            ),
+        ));
+    }
+    std::fs::canonicalize(&path).map_err(|e| Error::io(&path, e))
+}
+
 /// Checks an image texture file by loading it on a quad.
 fn image(ctx: &Ctx, p: &Sp<String>) -> Result<PathBuf> {
-    let path = ctx.existing_path(p, "images")?;
-    let path = std::fs::canonicalize(&path).map_err(|e| Error::io(&path, e))?;
+    let path = existing(ctx, p, "images")?;
     probe_scene(&format!(
         "[materials.m]\ntype = \"lambertian\"\nalbedo_texture = {{ type = \"image\", path = {} }}\n\
          [[object]]\ntype = \"quad\"\nsize = [1.0, 1.0]\nmaterial = \"m\"\n",
