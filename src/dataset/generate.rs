@@ -14,8 +14,9 @@
 //! half-frame time of the sequence (bounded retries; an object that does not fit is left out
 //! with a warning); lights within the photometric ranges of `[lighting]`.
 
-use crate::dataset::spec::{Classes, DatasetSpec, Interval, MaterialKind, Primitive, TextureKind, Trajectory};
-use crate::sampler::mix64;
+use crate::dataset::appearance::{material, num, rot_y, texture, v3};
+pub use crate::dataset::draws::Draws;
+use crate::dataset::spec::{Classes, DatasetSpec, Primitive, Trajectory};
 use glam::DVec3;
 use std::fmt::Write;
 
@@ -25,73 +26,6 @@ pub const PLACEMENT_TRIES: u32 = 200;
 /// The folder name of sequence `i`.
 pub fn sequence_dir_name(i: u32) -> String {
     format!("sequence_{i:06}")
-}
-
-/// A counter-based random stream: value `n` is `mix64(key + n * golden)`, the key mixing
-/// (dataset seed, sequence, stream) with SplitMix64 as [`crate::sampler`] does.
-#[derive(Clone, Debug)]
-pub struct Draws {
-    key: u64,
-    n: u64,
-}
-
-impl Draws {
-    /// The stream `stream` of sequence `sequence` under `seed`.
-    pub fn new(seed: u64, sequence: u32, stream: u64) -> Self {
-        let key = mix64(mix64(mix64(seed ^ 0x5851_f42d_4c95_7f2d) ^ sequence as u64) ^ stream);
-        Self { key, n: 0 }
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        let h = mix64(self.key.wrapping_add(self.n.wrapping_mul(0x9e37_79b9_7f4a_7c15)));
-        self.n += 1;
-        h
-    }
-
-    /// Uniform in [0, 1) (53 bits).
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Uniform in `[r.lo, r.hi]`.
-    pub fn range(&mut self, r: Interval) -> f64 {
-        r.lo + (r.hi - r.lo) * self.uniform()
-    }
-
-    /// Uniform in `[lo, hi]`.
-    pub fn between(&mut self, lo: f64, hi: f64) -> f64 {
-        self.range(Interval::new(lo, hi))
-    }
-
-    /// A uniform integer in `[lo, hi]`.
-    pub fn int(&mut self, lo: u32, hi: u32) -> u32 {
-        let span = (hi - lo) as u64 + 1;
-        lo + (self.next_u64() % span) as u32
-    }
-
-    /// True with probability `p`.
-    pub fn chance(&mut self, p: f64) -> bool {
-        self.uniform() < p
-    }
-
-    /// A uniform index into a non-empty slice of length `n`.
-    pub fn index(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-
-    /// An index drawn with probabilities proportional to `weights` (non-empty, sum > 0).
-    pub fn weighted(&mut self, weights: &[f64]) -> usize {
-        let total: f64 = weights.iter().sum();
-        let mut x = self.uniform() * total;
-        for (i, w) in weights.iter().enumerate() {
-            if x < *w {
-                return i;
-            }
-            x -= w;
-        }
-        weights.len() - 1
-    }
 }
 
 // Stream numbers.
@@ -630,120 +564,6 @@ fn shape_geometry(spec: &DatasetSpec, shape: usize, s: f64, d: &mut Draws) -> Sh
     }
 }
 
-/// A drawn material's keys (after its `[materials.NAME]` header).
-fn material(spec: &DatasetSpec, d: &mut Draws) -> String {
-    let ms = &spec.materials;
-    let weights: Vec<f64> = ms.types.iter().map(|(_, w)| *w).collect();
-    let kind = ms.types[d.weighted(&weights)].0;
-    let albedo = |d: &mut Draws| -> String {
-        if d.chance(ms.texture_probability) {
-            format!("albedo_texture = {}", texture(spec, d, 1.0))
-        } else {
-            format!("albedo = {}", v3(colour(d)))
-        }
-    };
-    match kind {
-        MaterialKind::Lambertian => format!("type = \"lambertian\"\n{}", albedo(d)),
-        MaterialKind::Plastic => {
-            let a = albedo(d);
-            format!("type = \"plastic\"\n{a}\nroughness = {}", num(d.range(ms.roughness)))
-        }
-        MaterialKind::Conductor => {
-            // Gold, copper, silver, aluminium, iron (linear RGB reflectance at normal incidence).
-            const METALS: [[f64; 3]; 5] = [
-                [1.0, 0.78, 0.34],
-                [0.95, 0.64, 0.54],
-                [0.97, 0.96, 0.91],
-                [0.91, 0.92, 0.92],
-                [0.56, 0.57, 0.58],
-            ];
-            let c = DVec3::from_array(METALS[d.index(METALS.len())]);
-            format!(
-                "type = \"conductor\"\ncolor = {}\nroughness = {}",
-                v3(c),
-                num(d.range(ms.roughness))
-            )
-        }
-        MaterialKind::Mirror => {
-            let g = d.between(0.85, 0.98);
-            format!("type = \"mirror\"\ncolor = {}", v3(DVec3::splat(g)))
-        }
-    }
-}
-
-/// A random albedo: each channel in [0.05, 0.85] (linear).
-fn colour(d: &mut Draws) -> DVec3 {
-    DVec3::new(d.between(0.05, 0.85), d.between(0.05, 0.85), d.between(0.05, 0.85))
-}
-
-/// A drawn texture as an inline table; `repeat` multiplies its uv scale (the ground's cells).
-fn texture(spec: &DatasetSpec, d: &mut Draws, repeat: f64) -> String {
-    let ms = &spec.materials;
-    let kind = ms.textures[d.index(ms.textures.len())];
-    let (a, b) = (colour(d), colour(d));
-    match kind {
-        TextureKind::Checker => {
-            let n = num(d.int(2, 12) as f64 * repeat);
-            format!(
-                "{{ type = \"checker\", color_a = {}, color_b = {}, uv_scale = [{n}, {n}] }}",
-                v3(a),
-                v3(b)
-            )
-        }
-        TextureKind::Grid => {
-            let n = num(d.int(2, 10) as f64 * repeat);
-            let w = num(d.between(0.02, 0.15));
-            format!(
-                "{{ type = \"grid\", color_a = {}, color_b = {}, line_width = {w}, uv_scale = [{n}, {n}] }}",
-                v3(a),
-                v3(b)
-            )
-        }
-        TextureKind::Noise => {
-            let n = num(d.between(1.0, 6.0) * repeat);
-            let octaves = d.int(2, 6);
-            let seed = d.next_u64() as u32;
-            format!(
-                "{{ type = \"noise\", color_a = {}, color_b = {}, octaves = {octaves}, seed = {seed}, uv_scale = [{n}, {n}] }}",
-                v3(a),
-                v3(b)
-            )
-        }
-        TextureKind::Image => {
-            let path = &ms.images[d.index(ms.images.len())];
-            let n = num(d.int(1, 4) as f64 * repeat);
-            format!(
-                "{{ type = \"image\", path = {}, srgb = true, uv_scale = [{n}, {n}] }}",
-                crate::dataset::spec::toml_string(path)
-            )
-        }
-    }
-}
-
-/// `v` rotated by `yaw_deg` about +y (counter-clockwise looking down from +y).
-fn rot_y(v: DVec3, yaw_deg: f64) -> DVec3 {
-    let (s, c) = yaw_deg.to_radians().sin_cos();
-    DVec3::new(c * v.x + s * v.z, v.y, -s * v.x + c * v.z)
-}
-
-/// A number for the scene file: at most 6 decimals, trailing zeros trimmed, always with a
-/// decimal point (a TOML float).
-fn num(x: f64) -> String {
-    let s = format!("{x:.6}");
-    let s = s.trim_end_matches('0');
-    let s = if s.ends_with('.') {
-        format!("{s}0")
-    } else {
-        s.to_string()
-    };
-    if s == "-0.0" { "0.0".to_string() } else { s }
-}
-
-/// `[x, y, z]`.
-fn v3(v: DVec3) -> String {
-    format!("[{}, {}, {}]", num(v.x), num(v.y), num(v.z))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -791,27 +611,5 @@ mod tests {
                 assert_eq!(scene.camera.motion.is_some(), *traj != "static");
             }
         }
-    }
-
-    #[test]
-    fn draws_are_uniform_and_keyed() {
-        let mut a = Draws::new(1, 2, 3);
-        let mut b = Draws::new(1, 2, 3);
-        let mut c = Draws::new(1, 3, 3);
-        assert_eq!(a.next_u64(), b.next_u64());
-        assert_ne!(a.next_u64(), c.next_u64());
-        // Mean of n uniforms: standard error sqrt(1/12/n), 4 sigma.
-        let n = 100_000;
-        let mean = (0..n).map(|_| a.uniform()).sum::<f64>() / n as f64;
-        assert!((mean - 0.5).abs() < 4.0 * (1.0 / 12.0 / n as f64).sqrt(), "{mean}");
-        assert!((0..1000).all(|_| (3..=5).contains(&a.int(3, 5))));
-    }
-
-    #[test]
-    fn numbers_are_toml_floats() {
-        assert_eq!(num(1.0), "1.0");
-        assert_eq!(num(-0.0000001), "0.0");
-        assert_eq!(num(2.5), "2.5");
-        assert_eq!(num(1.0 / 3.0), "0.333333");
     }
 }
