@@ -205,7 +205,15 @@ pub fn truth_layers(ft: &FrameTruth) -> Layers {
 pub fn write_annotations(scene: &Scene, sequence_dir: &Path, frames: u32) -> Result<PathBuf> {
     let mut file = CocoFile {
         info: CocoInfo {
-            description: format!("camsim ground truth of {}", scene.source.display()),
+            // The file name only: the same sequence written to another folder is the same file.
+            description: format!(
+                "camsim ground truth of {}",
+                scene
+                    .source
+                    .file_name()
+                    .map(|s| s.to_string_lossy())
+                    .unwrap_or_default()
+            ),
             version: env!("CARGO_PKG_VERSION").into(),
             ..Default::default()
         },
