@@ -6,7 +6,7 @@
 //! key and what was expected, unknown keys are errors, and every key has a default (an
 //! empty file is a valid, small dataset). Ranges are written `[lo, hi]` with `lo <= hi`.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use std::path::{Path, PathBuf};
 
 // ---------------------------------------------------------------------------------------
@@ -300,26 +300,7 @@ impl DatasetSpec {
 
 /// Loads and validates the dataset file at `path`.
 pub fn load(path: &Path) -> Result<DatasetSpec> {
-    if path.is_dir() {
-        return Err(Error::Usage(format!(
-            "{}: is a folder, not a dataset file",
-            path.display()
-        )));
-    }
-    let bytes = std::fs::read(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => Error::Usage(format!("{}: dataset file not found", path.display())),
-        _ => Error::io(path, e),
-    })?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        let valid = e.utf8_error().valid_up_to();
-        let prefix = String::from_utf8_lossy(&e.as_bytes()[..valid]).into_owned();
-        Error::at_offset(
-            path,
-            &prefix,
-            valid,
-            "the file is not valid UTF-8 text (dataset files are UTF-8 TOML)",
-        )
-    })?;
+    let text = crate::scene::load::read_input_text(path, "dataset")?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     load_str(&text, path, &dir)
 }

@@ -17,28 +17,35 @@ use std::path::Path;
 
 /// Loads and validates the scene file at `path`.
 pub fn load(path: &Path) -> Result<Scene> {
+    let text = read_input_text(path, "scene")?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    load_str(&text, path, &dir)
+}
+
+/// The text of the UTF-8 TOML input file `path` (a `kind` file: "scene", "dataset"), with
+/// the errors a user can act on: a folder, a missing file (usage errors), invalid UTF-8
+/// (located at the first bad byte).
+pub fn read_input_text(path: &Path, kind: &str) -> Result<String> {
     if path.is_dir() {
         return Err(Error::Usage(format!(
-            "{}: is a folder, not a scene file",
+            "{}: is a folder, not a {kind} file",
             path.display()
         )));
     }
     let bytes = std::fs::read(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => Error::Usage(format!("{}: scene file not found", path.display())),
+        std::io::ErrorKind::NotFound => Error::Usage(format!("{}: {kind} file not found", path.display())),
         _ => Error::io(path, e),
     })?;
-    let text = String::from_utf8(bytes).map_err(|e| {
+    String::from_utf8(bytes).map_err(|e| {
         let valid = e.utf8_error().valid_up_to();
         let prefix = String::from_utf8_lossy(&e.as_bytes()[..valid]).into_owned();
         Error::at_offset(
             path,
             &prefix,
             valid,
-            "the file is not valid UTF-8 text (scene files are UTF-8 TOML)",
+            format!("the file is not valid UTF-8 text ({kind} files are UTF-8 TOML)"),
         )
-    })?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    load_str(&text, path, &dir)
+    })
 }
 
 /// Loads a scene from `text`, reporting errors against `file` and resolving relative paths
