@@ -54,7 +54,8 @@ pub struct RenderArgs {
 pub struct RenderReport {
     /// Files written.
     pub files: Vec<PathBuf>,
-    /// Wall time of the path tracing (without loading and BVH build), seconds.
+    /// Wall time of rendering the frames (path tracing, metering, sensor), seconds: not the
+    /// loading, the BVH build, the truth pass or the file writes (as Mitsuba times `mi.render`).
     pub render_s: f64,
     /// Camera samples traced.
     pub samples: u64,
@@ -158,11 +159,14 @@ pub fn render_to(scene: &Scene, out: &Path, progress: bool, truth: bool) -> Resu
     bar.set_prefix(format!("rendering {name}"));
     let frames = scene.render.frames;
     bar.set_length(pixels * frames as u64);
-    let start = Instant::now();
+    // Only the rendering is timed (as Mitsuba's `mi.render`), not the truth pass or the writes.
+    let mut render_s = 0.0;
     let mut files = Vec::new();
     let mut exposure = (0.0, 0.0, 0.0);
     for k in 0..frames {
+        let start = Instant::now();
         let frame = crate::frame::render_frame_at(scene, &bvh, k, &|n| bar.inc(n));
+        render_s += start.elapsed().as_secs_f64();
         // One frame: files in `out`; a sequence: `out/frame_NNNNNN/`.
         let dir = if frames == 1 {
             out.to_path_buf()
@@ -179,7 +183,6 @@ pub fn render_to(scene: &Scene, out: &Path, progress: bool, truth: bool) -> Resu
         let s = frame.imaging.settings;
         exposure = (s.f_number, s.shutter_s, s.iso);
     }
-    let render_s = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
     if truth {
         files.push(crate::dataset::bundle::write_annotations(scene, out, frames)?);
