@@ -33,9 +33,21 @@ pub struct Bvh {
     original: Vec<u32>,
 }
 
+/// obvhs build parameters: `slow_build` (a wider PLOC search and more reinsertion than
+/// `medium_build`) without its pre-split of large triangles (which would list a triangle in
+/// several leaves and gained nothing on the Cornell box). It takes 8 % fewer instructions
+/// per Cornell-box sample than `medium_build` (callgrind) and builds a million triangles in
+/// 0.9 s (medium: 0.7 s) on 2 cores.
+fn build_params() -> BvhBuildParams {
+    BvhBuildParams {
+        pre_split: false,
+        ..BvhBuildParams::slow_build()
+    }
+}
+
 impl Bvh {
-    /// Builds the BVH over the static triangles (obvhs PLOC build with reinsertion,
-    /// `medium_build` parameters); moving instances get their own (see
+    /// Builds the BVH over the static triangles (obvhs PLOC build with reinsertion, see
+    /// [`build_params`]); moving instances get their own (see
     /// `integrator::world`).
     pub fn build(geometry: &Geometry) -> Self {
         Self::build_subset(geometry, |i| !geometry.triangles[i].moving)
@@ -75,11 +87,7 @@ impl Bvh {
                 original: Vec::new(),
             };
         }
-        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
-            tris,
-            BvhBuildParams::medium_build(),
-            &mut Duration::default(),
-        );
+        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(tris, build_params(), &mut Duration::default());
         let triangles = bvh
             .primitive_indices
             .iter()
