@@ -6,6 +6,7 @@
 
 use crate::math::{Vec2, Vec3, Vec3A};
 use crate::scene::Geometry;
+use glam::UVec2;
 use obvhs::BvhBuildParams;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
@@ -118,24 +119,42 @@ impl Bvh {
     /// the origin may be missed. Ray origins are offset from surfaces by at least that much
     /// (`SurfaceInteraction::spawn_origin`), so this only matters for geometry finer than
     /// 0.1 mm; `tests/bvh_oracle.rs` keeps an ignored test that shows it.
-    #[inline]
+    ///
+    /// The traversal is obvhs's own (`obvhs::traverse!`, as in `CwBvh::ray_traverse`),
+    /// expanded here so that it inlines into the caller, which the path tracer compiles a
+    /// second time for AVX2 CPUs.
+    #[inline(always)]
     pub fn intersect(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<Hit> {
         if self.triangles.is_empty() {
             return None;
         }
         let ray = Ray::new(Vec3A::from(origin), positive_zeros(dir), 0.0, t_max);
-        let mut hit = RayHit::none();
-        if !self
-            .bvh
-            .ray_traverse(ray, &mut hit, |r, id| self.triangles[id].intersect(r))
-        {
+        let mut traverse_ray = ray;
+        let (mut best_t, mut best_id) = (f32::INFINITY, u32::MAX);
+        let mut state = self.bvh.new_traversal(ray.direction);
+        let mut node;
+        obvhs::traverse!(
+            self.bvh,
+            node,
+            state,
+            node.intersect_ray(&traverse_ray, state.oct_inv4),
+            {
+                let t = self.triangles[state.primitive_id as usize].intersect(&traverse_ray);
+                if t < traverse_ray.tmax {
+                    best_id = state.primitive_id;
+                    best_t = t;
+                    traverse_ray.tmax = t;
+                }
+            }
+        );
+        if best_t >= t_max {
             return None;
         }
-        let tri = &self.triangles[hit.primitive_id as usize];
+        let tri = &self.triangles[best_id as usize];
         let b = tri.compute_barycentric(&ray);
         Some(Hit {
-            t: hit.t,
-            triangle: self.original[hit.primitive_id as usize],
+            t: best_t,
+            triangle: self.original[best_id as usize],
             barycentrics: b,
         })
     }
@@ -160,13 +179,24 @@ impl Bvh {
 
     /// True when anything lies on the segment from `origin` along `dir` (unit) between
     /// t = 1e-4 and `t_max` (see [`Bvh::intersect`] for the lower bound).
-    #[inline]
+    #[inline(always)]
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
         if self.triangles.is_empty() {
             return false;
         }
         let ray = Ray::new(Vec3A::from(origin), positive_zeros(dir), 0.0, t_max);
-        !self.bvh.ray_traverse_miss(ray, |r, id| self.triangles[id].intersect(r))
+        let mut state = self.bvh.new_traversal(ray.direction);
+        let mut node;
+        let mut hit = false;
+        'outer: {
+            obvhs::traverse!(self.bvh, node, state, node.intersect_ray(&ray, state.oct_inv4), {
+                if self.triangles[state.primitive_id as usize].intersect(&ray) < ray.tmax {
+                    hit = true;
+                    break 'outer;
+                }
+            });
+        }
+        hit
     }
 }
 

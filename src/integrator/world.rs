@@ -50,7 +50,7 @@ impl<'a> World<'a> {
     }
 
     /// Closest hit along the unit direction `dir` from `origin` up to `t_max`, at `time_s`.
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, origin: Vec3, dir: Vec3, t_max: f32, time_s: f64) -> Option<WorldHit> {
         let mut best = self
             .bvh
@@ -87,7 +87,7 @@ impl<'a> World<'a> {
     }
 
     /// True when anything lies between `origin` and `origin + t_max dir` at `time_s`.
-    #[inline]
+    #[inline(always)]
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32, time_s: f64) -> bool {
         if self.bvh.occluded(origin, dir, t_max) {
             return true;
