@@ -35,6 +35,7 @@ pub mod camera;
 pub mod cli;
 pub mod dataset;
 pub mod error;
+pub mod export;
 pub mod film;
 pub mod frame;
 pub mod image;

@@ -3,6 +3,7 @@
 pub mod check;
 pub mod demo;
 pub mod emva;
+pub mod export_mitsuba;
 pub mod generate;
 pub mod meter;
 pub mod optics;
@@ -39,6 +40,8 @@ pub enum Command {
     Generate(generate::GenerateArgs),
     /// Verify a generated dataset against its manifests.
     Verify(verify::VerifyArgs),
+    /// Write a scene as a Mitsuba 3 scene (scene.xml, PLY meshes, textures) that renders radiance.exr.
+    ExportMitsuba(export_mitsuba::ExportMitsubaArgs),
 }
 
 /// Runs the CLI on the process arguments; returns the exit code (0 ok, 1 runtime failure,
@@ -61,6 +64,7 @@ pub fn main() -> i32 {
         Command::Emva(a) => emva::run(&a),
         Command::Generate(a) => generate::run(&a),
         Command::Verify(a) => verify::run(&a),
+        Command::ExportMitsuba(a) => export_mitsuba::run(&a),
     };
     match result {
         Ok(()) => 0,
