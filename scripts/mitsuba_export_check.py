@@ -31,6 +31,7 @@ def main():
     ap.add_argument("--camsim", default="target/ci/camsim")
     ap.add_argument("--size", type=int, nargs="+", default=[64])
     ap.add_argument("--spp", type=int, default=256)
+    ap.add_argument("--max-depth", type=int, default=None)
     ap.add_argument("--tol", type=float, default=0.02)
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
@@ -39,6 +40,8 @@ def main():
     out = args.out or tempfile.mkdtemp(prefix="camsim-mitsuba-export-")
     os.makedirs(out, exist_ok=True)
     size = ["--width", str(w), "--height", str(h)]
+    if args.max_depth:
+        size += ["--max-depth", str(args.max_depth)]
     subprocess.run([args.camsim, "render", args.scene, "--out", os.path.join(out, "camsim"), "--quiet",
                     "--spp", str(args.spp), "--no-truth"] + size, check=True, stdout=subprocess.DEVNULL)
     subprocess.run([args.camsim, "export-mitsuba", args.scene, "--out", os.path.join(out, "mitsuba"),

@@ -250,7 +250,13 @@ pub fn export_mitsuba(scene: &Scene, dir: &Path, options: &ExportOptions) -> Res
         let m = g.material as usize;
         if !written[m] {
             written[m] = true;
-            write_bsdf(&mut x, &format!("mat{m}"), &scene.materials[m], &mut sink)?;
+            write_bsdf(
+                &mut x,
+                &format!("mat{m}"),
+                &scene.materials[m],
+                options.plastic,
+                &mut sink,
+            )?;
         }
     }
     for l in &scene.lights {

@@ -7,7 +7,7 @@
 //! | conductor (alpha 0) | as mirror |
 //! | conductor | `roughconductor`, `ggx`, `alpha`, `material="none"`, `specular_reflectance` |
 //! | plastic (alpha 0) | `plastic`, `int_ior`, `ext_ior` 1, `nonlinear` false, `diffuse_reflectance` |
-//! | plastic | `roughplastic`, `ggx`, `alpha`, same |
+//! | plastic | [`PlasticExport::Matched`]: `blendbsdf` of a specular-only `roughplastic` and a diffuse-only `plastic`; [`PlasticExport::Native`]: `roughplastic`, `ggx`, `alpha` |
 //!
 //! Every BSDF is wrapped in `twosided` (camsim surfaces reflect from both sides).
 //!
@@ -109,12 +109,30 @@ fn bitmap(x: &mut Xml, name: &str, file: &str, scale: Vec2) {
     x.close();
 }
 
-/// Writes texture `t` as the property `name` (an `rgb` or a nested `texture`).
-pub fn texture_prop(x: &mut Xml, name: &str, t: &Texture, sink: &mut TextureSink, what: &str) -> Result<()> {
+/// Writes texture `t` times `scale` as the property `name` (an `rgb`, or a nested
+/// `texture`). Mitsuba refuses `rgb` reflectances above 1, so a scaled constant above 1
+/// becomes a 1x1 linear bitmap (bitmaps are not range-checked).
+pub fn texture_prop(
+    x: &mut Xml,
+    name: &str,
+    t: &Texture,
+    scale: f32,
+    sink: &mut TextureSink,
+    what: &str,
+) -> Result<()> {
+    let scaled = |texels: &[Vec3]| texels.iter().map(|c| *c * scale).collect::<Vec<_>>();
     match t {
-        Texture::Constant(c) => x.prop("rgb", name, &vec3(*c)),
+        Texture::Constant(c) => {
+            let c = *c * scale;
+            if c.max_element() <= 1.0 {
+                x.prop("rgb", name, &vec3(c));
+            } else {
+                let file = sink.write(1, 1, &[c])?;
+                bitmap(x, name, &file, Vec2::ONE);
+            }
+        }
         Texture::Image(img) => {
-            let file = sink.write(img.width, img.height, &img.texels)?;
+            let file = sink.write(img.width, img.height, &scaled(&img.texels))?;
             bitmap(x, name, &file, img.uv_scale);
         }
         Texture::Checker {
@@ -123,8 +141,8 @@ pub fn texture_prop(x: &mut Xml, name: &str, t: &Texture, sink: &mut TextureSink
             uv_scale,
         } => {
             x.open("texture", &[("type", "checkerboard"), ("name", name)]);
-            x.prop("rgb", "color0", &vec3(*color_a));
-            x.prop("rgb", "color1", &vec3(*color_b));
+            texture_prop(x, "color0", &Texture::Constant(*color_a), scale, sink, what)?;
+            texture_prop(x, "color1", &Texture::Constant(*color_b), scale, sink, what)?;
             to_uv(x, checker_to_uv(*uv_scale));
             x.close();
         }
@@ -142,7 +160,7 @@ pub fn texture_prop(x: &mut Xml, name: &str, t: &Texture, sink: &mut TextureSink
                 uv_scale: Vec2::ONE,
             };
             let n = sink.bake_size;
-            let file = sink.write(n, n, &bake(&cell, n))?;
+            let file = sink.write(n, n, &scaled(&bake(&cell, n)))?;
             sink.baked.push(format!(
                 "{what}: grid texture baked to {file} ({n}x{n} texels, one cell, repeated by to_uv)"
             ));
@@ -151,7 +169,7 @@ pub fn texture_prop(x: &mut Xml, name: &str, t: &Texture, sink: &mut TextureSink
         Texture::Noise { .. } => {
             // Value noise does not repeat: bake it over the whole unit uv square.
             let n = sink.bake_size;
-            let file = sink.write(n, n, &bake(t, n))?;
+            let file = sink.write(n, n, &scaled(&bake(t, n)))?;
             sink.baked.push(format!(
                 "{what}: noise texture baked to {file} ({n}x{n} texels over uv [0, 1]^2; it repeats outside, camsim's noise does not)"
             ));
@@ -181,13 +199,45 @@ fn mirror(x: &mut Xml, color: Vec3) {
     x.close();
 }
 
+/// How camsim's rough plastic is written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PlasticExport {
+    /// camsim's own model, rebuilt from Mitsuba parts: `blendbsdf` (weight 1/2) of
+    /// `roughplastic` without its diffuse lobe (`specular_reflectance` 2) and the smooth
+    /// `plastic` without its specular lobe (`diffuse_reflectance` 2x): GGX coat reflection
+    /// plus a base seen through a smooth interface, `(1 - F(wi)) (1 - F(wo))`, exactly the
+    /// formulas of [`crate::material::plastic`]. Renders match camsim.
+    #[default]
+    Matched,
+    /// Mitsuba's `roughplastic` as is. Its coat transmittance and internal reflectance come
+    /// from the rough interface (tabulated), so its diffuse lobe is darker than camsim's:
+    /// a white furnace of albedo 0.8, ior 1.5 sees 0.52 instead of 0.80 at normal incidence
+    /// for alpha 0.36.
+    Native,
+}
+
+fn plastic_coat(x: &mut Xml, ior: f32, alpha: f32) {
+    x.prop("string", "distribution", "ggx");
+    x.prop("float", "alpha", &num(alpha));
+    x.prop("boolean", "sample_visible", "true");
+    x.prop("float", "int_ior", &num(ior));
+    x.prop("float", "ext_ior", "1");
+    x.prop("boolean", "nonlinear", "false");
+}
+
 /// Writes material `m` as a top-level `twosided` BSDF with id `id`.
-pub fn write_bsdf(x: &mut Xml, id: &str, m: &SurfaceMaterial, sink: &mut TextureSink) -> Result<()> {
+pub fn write_bsdf(
+    x: &mut Xml,
+    id: &str,
+    m: &SurfaceMaterial,
+    plastic: PlasticExport,
+    sink: &mut TextureSink,
+) -> Result<()> {
     x.open("bsdf", &[("type", "twosided"), ("id", id)]);
     match m {
         SurfaceMaterial::Lambertian { albedo } => {
             x.open("bsdf", &[("type", "diffuse")]);
-            texture_prop(x, "reflectance", albedo, sink, id)?;
+            texture_prop(x, "reflectance", albedo, 1.0, sink, id)?;
             x.close();
         }
         SurfaceMaterial::Mirror { color } => mirror(x, *color),
@@ -201,21 +251,40 @@ pub fn write_bsdf(x: &mut Xml, id: &str, m: &SurfaceMaterial, sink: &mut Texture
             x.prop("rgb", "specular_reflectance", &vec3(*color));
             x.close();
         }
-        SurfaceMaterial::Plastic { diffuse, ior, alpha } => {
-            if *alpha == 0.0 {
-                x.open("bsdf", &[("type", "plastic")]);
-            } else {
-                x.open("bsdf", &[("type", "roughplastic")]);
-                x.prop("string", "distribution", "ggx");
-                x.prop("float", "alpha", &num(*alpha));
-                x.prop("boolean", "sample_visible", "true");
-            }
+        SurfaceMaterial::Plastic { diffuse, ior, alpha } if *alpha == 0.0 => {
+            // Smooth interface: Mitsuba's plastic is camsim's model with a delta coat.
+            x.open("bsdf", &[("type", "plastic")]);
             x.prop("float", "int_ior", &num(*ior));
             x.prop("float", "ext_ior", "1");
             x.prop("boolean", "nonlinear", "false");
-            texture_prop(x, "diffuse_reflectance", diffuse, sink, id)?;
+            texture_prop(x, "diffuse_reflectance", diffuse, 1.0, sink, id)?;
             x.close();
         }
+        SurfaceMaterial::Plastic { diffuse, ior, alpha } => match plastic {
+            PlasticExport::Native => {
+                x.open("bsdf", &[("type", "roughplastic")]);
+                plastic_coat(x, *ior, *alpha);
+                texture_prop(x, "diffuse_reflectance", diffuse, 1.0, sink, id)?;
+                x.close();
+            }
+            PlasticExport::Matched => {
+                x.open("bsdf", &[("type", "blendbsdf")]);
+                x.prop("float", "weight", "0.5");
+                x.open("bsdf", &[("type", "roughplastic")]);
+                plastic_coat(x, *ior, *alpha);
+                x.prop("rgb", "diffuse_reflectance", "0, 0, 0");
+                texture_prop(x, "specular_reflectance", &Texture::Constant(Vec3::ONE), 2.0, sink, id)?;
+                x.close();
+                x.open("bsdf", &[("type", "plastic")]);
+                x.prop("float", "int_ior", &num(*ior));
+                x.prop("float", "ext_ior", "1");
+                x.prop("boolean", "nonlinear", "false");
+                x.prop("rgb", "specular_reflectance", "0, 0, 0");
+                texture_prop(x, "diffuse_reflectance", diffuse, 2.0, sink, id)?;
+                x.close();
+                x.close();
+            }
+        },
     }
     x.close();
     Ok(())
