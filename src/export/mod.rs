@@ -49,8 +49,9 @@ impl Default for ExportOptions {
     }
 }
 
-/// One shape of the exported scene, in the order of the scene file's shapes (so that a
-/// Mitsuba `shape_index` AOV maps to camsim instance ids).
+/// One shape of the exported scene, in the order of the exported file's shapes (so that,
+/// with the scene loaded by `mi.load_file(path, optimize=False)`, which keeps Mitsuba from
+/// merging shapes that share a BSDF, a `shape_index` AOV maps to camsim instance ids).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ShapeRecord {
     /// The shape's id in the exported scene.
