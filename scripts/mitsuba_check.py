@@ -51,14 +51,16 @@ import subprocess
 import sys
 import tempfile
 import time
-import tomllib
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import OpenEXR
-import mitsuba as mi
 
-mi.set_variant("scalar_rgb")
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    import tomli as tomllib
+import mitsuba as mi
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENES = ["cornell", "spheres", "thin_lens", "grazing_checker", "point_spot", "crate_obj", "robot_gltf"]
@@ -354,6 +356,7 @@ def main():
     ap.add_argument("--out", default=None, help="output folder (default: a new temporary folder)")
     args = ap.parse_args()
     t0 = time.time()
+    mi.set_variant("scalar_rgb")
     out_root = args.out or tempfile.mkdtemp(prefix="camsim-mitsuba-check-")
     os.makedirs(out_root, exist_ok=True)
     print(f"Mitsuba {mi.__version__} scalar_rgb; renders in {out_root}", flush=True)
