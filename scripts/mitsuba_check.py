@@ -7,6 +7,9 @@ export at the same resolution, samples per pixel and path depth. Then:
 
 Radiance (camsim radiance.exr against Mitsuba's `path` integrator):
   * mean: per channel, |mean camsim / mean Mitsuba - 1| < 1 %;
+  * mean per material (camsim's material_id, fully covered pixels, R + G + B): within
+    1 % + 4 standard errors of the two renders' noise (a per-pixel Z-test at 1024 spp has
+    about 3 % noise per pixel and lets a 10 % bias on one small object through);
   * relative MSE, mean over pixels and channels of (c - m)^2 / (m^2 + 0.01 s^2) (s = the
     image's mean value), must stay below 2x what the two renders' noise alone gives
     (the same sum with the variances in place of (c - m)^2) plus 1e-4 (a 1 % bias);
@@ -70,6 +73,8 @@ MEAN_REL_LIMIT = 0.01
 RANGE_REL_LIMIT = 1e-4
 NORMAL_LIMIT = 1e-3
 IOU_LIMIT = 0.999
+# not_exported lines of export.json that do not change scene radiance.
+RADIANCE_ONLY = ("image sensor", "exposure and metering")
 
 
 def read_exr(path):
@@ -221,6 +226,32 @@ def write_failure(folder, name, cam, mit, z, p, alpha, truth_maps):
         mi.Bitmap(np.ascontiguousarray(img.astype(np.float32))).write(os.path.join(folder, f"{name}_{tag}.exr"))
 
 
+def per_material(name, tr, cam, var_c, mit, var_m, checks):
+    """camsim / Mitsuba - 1 of the mean radiance (RGB summed) over each material's fully
+    covered pixels (camsim's material_id and coverage), with its Monte Carlo standard error;
+    every material with 16 pixels or more must agree within 1 % + 4 standard errors."""
+    mat = tr["material_id"].pixels.astype(np.int64)
+    full = tr["coverage"].pixels >= 1.0
+    parts, worst, ok = [], None, True
+    for m in np.unique(mat[full & (mat > 0)]):
+        sel = full & (mat == m)
+        n = int(sel.sum())
+        if n < 16:
+            continue
+        c, mm = cam[sel].sum(), mit[sel].sum()
+        rel = c / mm - 1.0
+        se = math.sqrt((var_c[sel] + var_m[sel]).sum()) / mm
+        limit = MEAN_REL_LIMIT + 4.0 * se
+        ok &= abs(rel) < limit
+        if worst is None or abs(rel) / limit > worst[0]:
+            worst = (abs(rel) / limit, m, rel, limit)
+        parts.append(f"{m}: {100 * rel:+.2f} +- {100 * se:.2f} %")
+    if worst is None:
+        return
+    checks.report(ok, f"{name} mean per material_id (RGB sum, covered px): worst material {worst[1]} "
+                      f"{100 * worst[2]:+.2f} % (limit 1 % + 4 s.e. = {100 * worst[3]:.2f} %); all: " + ", ".join(parts))
+
+
 # --------------------------------------------------------------------------- one scene
 
 class Checks:
@@ -254,11 +285,11 @@ def check_scene(args, name, out_root, checks):
     with open(os.path.join(exp_dir, "export.json")) as f:
         export = json.load(f)
     xml = os.path.join(exp_dir, "scene.xml")
-    notes = []
-    if export.get("baked"):
-        notes.append(f"baked {export['baked']}")
-    checks.report(not export.get("not_exported"),
-                  f"{name} export: not_exported {export.get('not_exported')} {' '.join(notes)}".rstrip())
+    # The exporter always lists the sensor and the exposure (radiance is compared, so they do
+    # not matter); anything else it could not express makes the comparison meaningless.
+    missing = [n for n in export.get("not_exported", []) if not n.startswith(RADIANCE_ONLY)]
+    checks.report(not missing, f"{name} export: not exported {missing or 'nothing that changes radiance'}"
+                  + (f"; baked {export['baked']}" if export.get("baked") else ""))
 
     # Radiance.
     ch = read_exr(os.path.join(cam_dir, "radiance.exr"))
@@ -292,8 +323,11 @@ def check_scene(args, name, out_root, checks):
                   f"{name} Z-test: {100 * frac:.2f} % of pixel channels pass (limit {100 * MIN_PASS_FRACTION:.1f} %), "
                   f"alpha {alpha:.2e} (Sidak, {pixels} px), min p {p.min():.1e}, max z {z.max():.2f}")
 
+    mi.Bitmap(mit.astype(np.float32)).write(os.path.join(out, "mitsuba_radiance.exr"))
+
     # Ground truth.
     tr = read_exr(os.path.join(cam_dir, "truth.exr"))
+    per_material(name, tr, cam, var_c, mit, var_m, checks)
     inst = tr["instance_id"].pixels.astype(np.int64)
     cov = tr["coverage"].pixels.astype(np.float64)
     rng_c = tr["range"].pixels.astype(np.float64)
