@@ -10,7 +10,9 @@ one run (same machine, same load):
   process's wall time (loading, BVH, rendering, writing the EXR/PNG files).
 * Mitsuba: the `llvm_ad_rgb` variant (drjit's LLVM JIT, all cores; falls back to `scalar_rgb`
   if the LLVM library is missing, and says so). The first render of the process compiles the
-  kernels (reported as `cold`); the timed renders after it are warm. Wall = load + render.
+  kernels (the `first` column, its wall time); the timed renders after it are warm
+  (drjit also caches compiled kernels on disk, so even `first` may be warm). Wall = load +
+  render.
 * equal quality: relative MSE, mean over pixels and channels of (x - ref)^2 / (ref^2 + 0.01 s^2)
   (s = mean of the reference), against a reference that is the average of a high-spp camsim
   and a high-spp Mitsuba render (so neither renderer is favoured by being its own
@@ -147,7 +149,7 @@ def main():
         subprocess.run([args.camsim, "export-mitsuba", toml, "--out", exp], check=True, capture_output=True)
         mit = Mitsuba(mi, os.path.join(exp, "scene.xml"), w, h, depth)
         # Warm-up: the first Mitsuba render of a scene compiles (llvm) its kernels.
-        cold = mit.render(args.levels[0], seed=99)
+        first = mit.render(args.levels[0], seed=99)
         cam, mts = [], []
         for i, spp in enumerate(args.levels):
             cam.append(camsim_render(args.camsim, toml, os.path.join(tmp, name, f"camsim{spp}"), w, h, spp, depth, 10 + i))
@@ -173,19 +175,19 @@ def main():
         rows.append({"name": name, "res": f"{w}x{h}", "depth": depth, "spp": args.levels[-1],
                      "c_wall": cam[-1]["wall"], "c_render": cam[-1]["render"], "c_msps": cam[-1]["msps"],
                      "m_wall": mts[-1]["wall"], "m_render": mts[-1]["render"], "m_msps": mts[-1]["msps"],
-                     "m_cold": cold["wall"], "target": target, "eq_c": eq_c, "eq_m": eq_m,
+                     "m_first": first["wall"], "target": target, "eq_c": eq_c, "eq_m": eq_m,
                      "spp_m": k_m / target, "spp_c": k_c / target})
 
     print()
     print(f"Mitsuba variant: {variant_line}")
     print(f"{'scene':<12} {'res':>8} {'depth':>5} {'spp':>4} | {'camsim wall':>11} {'render':>7} {'Ms/s':>6} | "
-          f"{'Mitsuba wall':>12} {'render':>7} {'Ms/s':>6} {'cold':>6} | {'wall':>5} {'render':>6} {'Ms/s':>5} | "
+          f"{'Mitsuba wall':>12} {'render':>7} {'Ms/s':>6} {'first':>6} | {'wall':>5} {'render':>6} {'Ms/s':>5} | "
           f"{'relMSE':>8} {'camsim':>12} {'Mitsuba':>13} {'eq. quality':>11}")
     print(f"{'':<12} {'':>8} {'':>5} {'':>4} | {'s':>11} {'s':>7} {'':>6} | {'s':>12} {'s':>7} {'':>6} {'s':>6} | "
           f"{'ratios camsim / Mitsuba':>20} | {'target':>8} {'spp, s':>12} {'spp, s':>13} {'time ratio':>11}")
     for r in rows:
         print(f"{r['name']:<12} {r['res']:>8} {r['depth']:>5} {r['spp']:>4} | {r['c_wall']:>11.2f} {r['c_render']:>7.2f} "
-              f"{r['c_msps']:>6.2f} | {r['m_wall']:>12.2f} {r['m_render']:>7.2f} {r['m_msps']:>6.2f} {r['m_cold']:>6.2f} | "
+              f"{r['c_msps']:>6.2f} | {r['m_wall']:>12.2f} {r['m_render']:>7.2f} {r['m_msps']:>6.2f} {r['m_first']:>6.2f} | "
               f"{r['c_wall'] / r['m_wall']:>5.2f} {r['c_render'] / r['m_render']:>6.2f} {r['c_msps'] / r['m_msps']:>5.2f} | "
               f"{r['target']:>8.2e} {r['spp_c']:>5.0f}, {r['eq_c']:>5.2f} {r['spp_m']:>6.0f}, {r['eq_m']:>5.2f} "
               f"{r['eq_c'] / r['eq_m']:>11.2f}")

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command of the README: builds camsim and runs every Rust test in the `ci` profile
 # (release optimisation without LTO: quick statistical tests, a short build), then the
-# external Mitsuba 3 check and the ground-truth format checks in a Python venv that this script creates and fills from
+# external Mitsuba 3 check (scenes/mitsuba/*.toml through `camsim export-mitsuba`, ~1.5 min on
+# 2 cores) and the ground-truth format checks in a Python venv that this script creates and fills from
 # scripts/requirements.txt on first use.
 #
 # Environment: CAMSIM_SKIP_PYTHON=1 skips the Python checks (for a machine without Python).
