@@ -1,9 +1,15 @@
 //! Chooses which lights next-event estimation samples. Delta lights (point, spot, sun) are
 //! cheap and noise-free to sample, so while there are at most [`MAX_ALWAYS_SAMPLED`] of them
 //! every one is sampled at every vertex; the rest (area, emissive and environment lights, and
-//! delta lights beyond that count) form a discrete distribution proportional to emitted power,
-//! from which one light is drawn. Selecting a spot light by its power would starve the points
-//! inside its cone, where it dominates.
+//! delta lights beyond that count) form a discrete distribution from which one light is
+//! drawn: as in Mitsuba 3, every light *object* (the environment, each emissive object or
+//! area light, each remaining delta light) is equally likely, and an emissive object's
+//! triangles share its probability in proportion to their power (area times luminance).
+//! Selecting by power alone starved area lights next to an environment, whose power over the
+//! scene's bounding sphere dwarfs theirs though a surface point receives comparable
+//! irradiance from both: with a sky and a softbox it gave the sky 96 % of the samples and made
+//! each path 5 times noisier than Mitsuba's (bench/mitsuba_speed.py). Selecting a spot light
+//! by its power would likewise starve the points inside its cone, where it dominates.
 
 use crate::light::{Light, LightSample};
 use crate::math::{Vec2, Vec3};
@@ -21,7 +27,8 @@ pub enum LightRef {
 /// Scenes with at most this many delta lights sample all of them at every path vertex.
 pub const MAX_ALWAYS_SAMPLED: usize = 16;
 
-/// Power-proportional light selection (an inverted CDF, binary search).
+/// Light selection: uniform over light objects, by power within one (an inverted CDF, binary
+/// search).
 #[derive(Clone, Debug)]
 pub struct LightSampler {
     /// Delta lights sampled at every vertex (indices into [`Scene::lights`]).
@@ -48,17 +55,44 @@ impl LightSampler {
         } else {
             Vec::new()
         };
+        // Light objects: each remaining light, and each instance with emitting triangles.
+        let mut objects = 0usize;
         for (i, l) in scene.lights.iter().enumerate() {
-            if always.contains(&(i as u32)) {
+            if always.contains(&(i as u32)) || l.power(radius) <= 0.0 {
                 continue;
             }
             entries.push(LightRef::Light(i as u32));
-            weights.push(l.power(radius) as f64);
+            weights.push((objects, 1.0));
+            objects += 1;
         }
+        // The instance of each emitter (triangles are stored instance by instance).
+        let mut emitter_instance = vec![u32::MAX; scene.emitters.len()];
+        for t in &scene.geometry.triangles {
+            if t.emitter != u32::MAX {
+                emitter_instance[t.emitter as usize] = t.instance;
+            }
+        }
+        let mut object_of_instance = std::collections::BTreeMap::new();
         for (i, e) in scene.emitters.iter().enumerate() {
+            if e.power() <= 0.0 {
+                continue;
+            }
+            let object = *object_of_instance.entry(emitter_instance[i]).or_insert_with(|| {
+                objects += 1;
+                objects - 1
+            });
             entries.push(LightRef::Emitter(i as u32));
-            weights.push(e.power() as f64);
+            weights.push((object, e.power() as f64));
         }
+        // Each object gets 1 / objects, split among its entries by power.
+        let mut object_power = vec![0.0f64; objects];
+        for &(o, w) in &weights {
+            object_power[o] += w;
+        }
+        let weights: Vec<f64> = weights
+            .iter()
+            .map(|&(o, w)| w / object_power[o] / objects as f64)
+            .collect();
         let total: f64 = weights.iter().sum();
         let mut cdf = Vec::with_capacity(weights.len());
         let mut emitter_pmf = vec![0.0; scene.emitters.len()];
@@ -128,5 +162,86 @@ impl LightSampler {
     #[inline]
     pub fn environment_pmf(&self) -> f32 {
         self.environment_pmf
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// A sky, a 2 x 1 m area light (two triangles), a small emissive box and a sun.
+    const SCENE: &str = r#"
+[camera]
+resolution = [8, 8]
+focal_length_mm = 35.0
+position = [0.0, 1.0, 5.0]
+look_at = [0.0, 0.0, 0.0]
+
+[materials.grey]
+type = "lambertian"
+albedo = [0.5, 0.5, 0.5]
+
+[[object]]
+type = "plane"
+size = [40.0, 40.0]
+material = "grey"
+
+[[object]]
+type = "box"
+size = [0.1, 0.1, 0.1]
+translate = [1.0, 0.5, 0.0]
+material = "grey"
+emission_nits = 5.0
+
+[[light]]
+type = "area"
+size = [2.0, 1.0]
+translate = [0.0, 3.0, 0.0]
+rotate_deg = [90.0, 0.0, 0.0]
+luminance_nits = 1000.0
+
+[[light]]
+type = "environment"
+luminance_nits = 500.0
+
+[[light]]
+type = "sun"
+direction = [0.0, -1.0, 0.0]
+illuminance_lux = 1000.0
+"#;
+
+    #[test]
+    fn every_light_object_is_equally_likely_and_its_triangles_share_by_power() {
+        let scene = crate::scene::load_str(SCENE, Path::new("<lights>"), Path::new(".")).unwrap();
+        let s = LightSampler::new(&scene);
+        assert_eq!(s.always.len(), 1, "the sun is sampled at every vertex");
+        // Three objects: the sky, the emissive box, the area light (power alone gave the sky
+        // nearly everything over this 40 m scene).
+        assert!(
+            (s.environment_pmf() - 1.0 / 3.0).abs() < 1e-6,
+            "{}",
+            s.environment_pmf()
+        );
+        let mut per_instance = std::collections::BTreeMap::new();
+        for t in &scene.geometry.triangles {
+            if t.emitter != u32::MAX {
+                *per_instance.entry(t.instance).or_insert(0.0f64) += s.emitter_pmf(t.emitter) as f64;
+            }
+        }
+        assert_eq!(per_instance.len(), 2);
+        for (inst, p) in per_instance {
+            assert!((p - 1.0 / 3.0).abs() < 1e-6, "instance {inst}: {p}");
+        }
+        // Within the box, triangles by area: all its 12 triangles are equal.
+        let box_tris: Vec<f32> = scene
+            .geometry
+            .triangles
+            .iter()
+            .filter(|t| t.emitter != u32::MAX && t.instance == 1)
+            .map(|t| s.emitter_pmf(t.emitter))
+            .collect();
+        assert_eq!(box_tris.len(), 12);
+        assert!(box_tris.iter().all(|p| (p - 1.0 / 36.0).abs() < 1e-6));
     }
 }
