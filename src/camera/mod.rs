@@ -236,6 +236,7 @@ impl Camera {
         frame_time_s + row_offset + (u as f64 - 0.5) * shutter_s
     }
 
+    #[inline(always)]
     fn sample_ray_from(&self, position: Vec3, rotation: Mat3, pixel: Vec2, u_lens: Vec2) -> (Vec3, Vec3) {
         let Some(tl) = &self.thin_lens else {
             return (position, (rotation * self.camera_direction(pixel)).normalize());

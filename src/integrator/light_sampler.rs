@@ -139,7 +139,7 @@ impl LightSampler {
     }
 
     /// Picks a light and samples it from `p`: the sample and the selection probability.
-    #[inline]
+    #[inline(always)]
     pub fn sample(&self, scene: &Scene, p: Vec3, u_pick: f32, u: Vec2) -> Option<(LightSample, f32)> {
         let (entry, pmf) = self.pick(u_pick)?;
         if pmf <= 0.0 {

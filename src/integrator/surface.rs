@@ -21,7 +21,7 @@ pub struct SurfaceInteraction {
 
 impl SurfaceInteraction {
     /// Reconstructs the surface of `hit` in `scene`.
-    #[inline]
+    #[inline(always)]
     pub fn new(scene: &Scene, hit: &Hit) -> Self {
         let g = &scene.geometry;
         let tri = &g.triangles[hit.triangle as usize];

@@ -14,7 +14,7 @@ use crate::math::{Vec2, Vec3};
 
 /// Cosine-weighted value (1/sr), solid-angle pdf of [`sample`], and `G1(wi, h)` (the sample
 /// weight per unit colour), all zero unless both directions are strictly above the surface.
-#[inline]
+#[inline(always)]
 fn eval_pdf_g1(color: Vec3, ggx: Ggx, wo: Vec3, wi: Vec3) -> (Vec3, f32, f32) {
     let above = wo.z > 0.0 && wi.z > 0.0;
     if !above {

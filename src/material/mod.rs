@@ -126,7 +126,7 @@ impl Bsdf {
     /// `[0, 1)` chooses a lobe (plastic only), `u` in `[0, 1)^2` the direction. Returns `None`
     /// when the sample is invalid: `wo` not above the surface, a microfacet reflection below
     /// the surface, or zero pdf. Allocation-free.
-    #[inline]
+    #[inline(always)]
     pub fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
         match *self {
             Bsdf::Lambertian { albedo } => lambertian::sample(albedo, wo, u),
