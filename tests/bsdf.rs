@@ -272,7 +272,7 @@ fn conductor(color: Vec3, alpha: f32) -> Bsdf {
 }
 
 fn plastic(diffuse: Vec3, ior: f32, alpha: f32) -> Bsdf {
-    Bsdf::Plastic { diffuse, ior, alpha }
+    Bsdf::plastic(diffuse, ior, alpha)
 }
 
 fn wo_at(theta_deg: f32) -> Vec3 {

@@ -62,19 +62,16 @@ pub enum Bsdf {
         /// `>= 1e-4` ([`ggx::MIN_ALPHA`]) internally. Use [`Bsdf::Mirror`] for `alpha == 0`.
         alpha: f32,
     },
-    /// Rough plastic after Mitsuba 3's `roughplastic` (`nonlinear = false`): a Lambertian base
-    /// `diffuse` under a GGX dielectric coat of index `ior` (exterior 1.0) and roughness
-    /// `alpha`. The coat's transmittance uses the smooth-interface Fresnel factor instead of
-    /// Mitsuba's precomputed rough-interface table, and the interior's diffuse reflectance
-    /// comes from the reciprocity relation instead of Mitsuba's Egan-Hilgeman fit; see
-    /// [`plastic`] for the formulas and the size of both approximations.
+    /// Rough plastic, Mitsuba 3's `roughplastic` (`nonlinear = false`, GGX, exterior index
+    /// 1): a Lambertian base `diffuse` under a GGX dielectric coat whose index and roughness,
+    /// and Mitsuba's per-material tables of its transmittance and internal reflectance, are in
+    /// `coat`. Build with [`Bsdf::plastic`]; see [`plastic`] for the formulas.
     Plastic {
         /// Base (diffuse) reflectance (RGB, `[0, 1]`).
         diffuse: Vec3,
-        /// Coat's index of refraction relative to the exterior (`> 0`, typically 1.3-1.8).
-        ior: f32,
-        /// Coat's GGX roughness (Mitsuba's `alpha`), clamped to `>= 1e-4` internally.
-        alpha: f32,
+        /// The coat: index of refraction relative to the exterior, GGX roughness (Mitsuba's
+        /// `alpha`, clamped to `>= 1e-4`) and its precomputed tables, shared per material.
+        coat: &'static plastic::PlasticCoat,
     },
 }
 
@@ -94,6 +91,17 @@ pub struct BsdfSample {
 }
 
 impl Bsdf {
+    /// A [`Bsdf::Plastic`] with base colour `diffuse`, coat index `ior` (`> 0`, `!= 1`) and
+    /// coat roughness `alpha`; the coat's tables come from [`plastic::PlasticCoat::get`]
+    /// (computed on first use of the pair, then a per-thread cache look-up).
+    #[inline]
+    pub fn plastic(diffuse: Vec3, ior: f32, alpha: f32) -> Bsdf {
+        Bsdf::Plastic {
+            diffuse,
+            coat: plastic::PlasticCoat::get(alpha, ior),
+        }
+    }
+
     /// `f(wo, wi) * cos(theta_i)`: the cosine-weighted BSDF value (1/sr, per RGB channel).
     /// Zero for delta BSDFs and whenever `wi` or `wo` is not strictly above the surface.
     #[inline]
@@ -118,7 +126,7 @@ impl Bsdf {
             Bsdf::Lambertian { albedo } => lambertian::eval_pdf(albedo, wo, wi),
             Bsdf::Mirror { .. } => (Vec3::ZERO, 0.0),
             Bsdf::Conductor { color, alpha } => conductor::eval_pdf(color, Ggx::new(alpha), wo, wi),
-            Bsdf::Plastic { diffuse, ior, alpha } => plastic::eval_pdf(diffuse, ior, Ggx::new(alpha), wo, wi),
+            Bsdf::Plastic { diffuse, coat } => plastic::eval_pdf(diffuse, coat, wo, wi),
         }
     }
 
@@ -132,7 +140,7 @@ impl Bsdf {
             Bsdf::Lambertian { albedo } => lambertian::sample(albedo, wo, u),
             Bsdf::Mirror { reflectance } => mirror::sample(reflectance, wo),
             Bsdf::Conductor { color, alpha } => conductor::sample(color, Ggx::new(alpha), wo, u),
-            Bsdf::Plastic { diffuse, ior, alpha } => plastic::sample(diffuse, ior, Ggx::new(alpha), wo, u_lobe, u),
+            Bsdf::Plastic { diffuse, coat } => plastic::sample(diffuse, coat, wo, u_lobe, u),
         }
     }
 

@@ -37,11 +37,9 @@ impl SurfaceMaterial {
                     }
                 }
             }
-            SurfaceMaterial::Plastic { diffuse, ior, alpha } => Bsdf::Plastic {
-                diffuse: diffuse.eval(uv),
-                ior: *ior,
-                alpha: alpha.max(1e-3),
-            },
+            SurfaceMaterial::Plastic { diffuse, ior, alpha } => {
+                Bsdf::plastic(diffuse.eval(uv), *ior, alpha.max(1e-3))
+            }
         }
     }
 
