@@ -497,9 +497,9 @@ fn white_furnace_does_not_create_energy() {
     // Upper bound: albedo <= 1 + 3 standard errors (a one-sided 3-sigma bound; with 50k
     // samples the standard error is ~5e-4 for the plastics and <= 3e-4 for the others).
     // Conductor weights are G1 <= 1 and Lambertian weights exactly 1, so for them the bound
-    // mainly guards against NaN/Inf or a wrong Jacobian. For the plastic, whose documented
-    // smooth-coat approximation gains up to 7e-4 (see `plastic_white_albedo_quadrature`), this
-    // catches any gross energy gain (a wrong eta^2 or Fdr factor is a >= 1% effect).
+    // mainly guards against NaN/Inf or a wrong Jacobian. For the plastic, which loses energy
+    // (at most 0.968 reflected, see `plastic_white_albedo_quadrature`), this catches any gross
+    // energy gain (a wrong eta^2 or internal-reflectance factor is a >= 1% effect).
     let one = Vec3::ONE;
     let bsdfs = [
         Bsdf::Lambertian { albedo: one },
@@ -616,11 +616,14 @@ fn ggx_visible_normals_and_reflection_pdf_are_normalised() {
 #[test]
 fn plastic_white_albedo_quadrature() {
     // Deterministic directional albedo of a white plastic by quadrature (error < 1e-5, cf. the
-    // GGX integrals above). Not a statistical tolerance: this pins the known energy error of
-    // the smooth-interface coat transmittance documented in `material::plastic` (measured
-    // maximum gain 6.8e-4, ior 1.33, alpha 0.1, 45 degrees) below 1e-3, and, at normal
-    // incidence with a nearly smooth coat, the only loss (single-scattering shadowing, cf. the
-    // conductor's 1.2% at alpha 0.1) below 1%.
+    // GGX integrals above). Not a statistical tolerance. Upper bound: the model (Mitsuba's
+    // roughplastic, single scattering in the coat, see `material::plastic`) never reflects
+    // more than it receives (measured maximum 0.968, ior 1.33, alpha 0.05, normal incidence).
+    // Lower bound: it does lose energy, as much as Mitsuba 3.9.1's roughplastic does, whose
+    // white directional albedo at normal incidence (mean of 2^22 `sample` weights, standard
+    // error 5e-5) is pinned here to 1e-3 (20 standard errors plus the quadrature error; the
+    // pointwise comparison with Mitsuba is in tests/plastic_mitsuba.rs).
+    let mitsuba_normal = [((1.33f32, 0.05f32), 0.96821f64), ((1.5, 0.05), 0.95672), ((1.5, 0.1), 0.90904), ((1.33, 0.1), 0.92887)];
     let grid = Grid::hemisphere(CHI2_THETA_RES, CHI2_PHI_RES);
     for ior in [1.33, 1.5, 2.0] {
         for alpha in [0.05, 0.1, 0.5] {
@@ -633,9 +636,11 @@ fn plastic_white_albedo_quadrature() {
                 if albedo > max.0 {
                     max = (albedo, theta);
                 }
-                assert!(albedo <= 1.0 + 1e-3, "{bsdf:?} theta_o {theta}: {albedo}");
-                if theta == 0.0 && alpha <= 0.1 {
-                    assert!(albedo >= 0.99, "{bsdf:?} theta_o {theta}: {albedo}");
+                assert!(albedo <= 1.0, "{bsdf:?} theta_o {theta}: {albedo}");
+                if theta == 0.0 {
+                    if let Some((_, m)) = mitsuba_normal.iter().find(|(k, _)| *k == (ior, alpha)) {
+                        assert!((albedo - m).abs() <= 1e-3, "{bsdf:?}: {albedo} vs Mitsuba {m}");
+                    }
                 }
             }
             eprintln!("plastic ior {ior} alpha {alpha}: max albedo {max:?}");

@@ -72,12 +72,23 @@ pub const COAT_TABLE_RES: usize = 64;
 /// `COAT_TABLE_RES` uniformly spaced `mu = cos(theta)` in `[0, 1]` (the first node at
 /// `mu = 1e-6`), and its single-scattering internal diffuse reflectance. Immutable; shared
 /// through [`PlasticCoat::get`].
-#[derive(Debug, PartialEq)]
+#[derive(PartialEq)]
 pub struct PlasticCoat {
     alpha: f32,
     eta: f32,
     ext_transmittance: [f32; COAT_TABLE_RES],
     int_reflectance: f32,
+}
+
+impl std::fmt::Debug for PlasticCoat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlasticCoat")
+            .field("alpha", &self.alpha)
+            .field("eta", &self.eta)
+            .field("t(1)", &self.ext_transmittance[COAT_TABLE_RES - 1])
+            .field("int_reflectance", &self.int_reflectance)
+            .finish_non_exhaustive()
+    }
 }
 
 /// Gauss-Legendre nodes and weights on `[-1, 1]` (Newton iteration on `P_n`, f64).
