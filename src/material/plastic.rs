@@ -34,13 +34,20 @@
 //! normal incidence where Mitsuba reflects 0.52, because `1 / (1 - R_int)` is 2.48 with the
 //! smooth value and 1.60 with Mitsuba's rough one.
 //!
-//! **What still differs from Mitsuba:** the quadrature nodes are mapped through camsim's VNDF
-//! sampler (Heitz 2018) instead of Mitsuba's slope-space one (Heitz and d'Eon 2014), so the
-//! Gauss-Legendre rule, whose integrand has kinks at the horizon and at total internal
-//! reflection, lands on different points: the tabulated `t` and `R_int` differ from
-//! Mitsuba's by up to ~7e-4 relative (measured: the diffuse lobe at `ior` 1.33-1.8,
-//! `alpha` 0.05-1), well below the tests' 2e-3. Sampling uses the resolved diffuse colour
-//! at the hit point for the lobe weight (Mitsuba: the mean of the whole texture).
+//! The tables use Mitsuba's quadrature exactly: its Gauss-Legendre nodes mapped through its
+//! own slope-space VNDF warp (`mitsuba_vndf`, not [`Ggx::sample_visible`], whose warp of
+//! the unit square differs: with it the rules would hit the integrands' kinks at the horizon
+//! and at total internal reflection at other nodes, ~7e-4 relative off).
+//!
+//! **What still differs from Mitsuba** (3.9.1, `tests/plastic_mitsuba.rs`): rounding only;
+//! camsim sums the quadrature in f64 where Mitsuba sums f32 packets. Measured over
+//! `alpha` 0.05-1, `ior` 1.33-1.8 and 10 direction pairs: `eval` within 2.2e-6 relative,
+//! `pdf` within 3.3e-5 (its specular part scales with `1 - t`, which amplifies the rounding
+//! of `t ~ 0.98`); directional albedo equal within the Monte Carlo noise of the comparison
+//! (1.6e-3 worst, 3 standard errors). A sphere under a uniform sky renders within 0.05 % of
+//! Mitsuba at `alpha` 0.2 and 0.6. One deliberate difference: the lobe-selection weight
+//! uses the resolved diffuse colour at the hit point (Mitsuba: the mean of the whole
+//! texture), which changes the variance, never the expectation.
 //!
 //! Sampling: Mitsuba's `specular_sampling_weight` scheme. With `w_s = 1 / (1 + mean(diffuse))`
 //! and `t = t(wo.z)`, the specular lobe is picked with probability
