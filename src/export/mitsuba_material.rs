@@ -202,17 +202,17 @@ fn mirror(x: &mut Xml, color: Vec3) {
 /// How camsim's rough plastic is written.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum PlasticExport {
-    /// camsim's own model, rebuilt from Mitsuba parts: `blendbsdf` (weight 1/2) of
-    /// `roughplastic` without its diffuse lobe (`specular_reflectance` 2) and the smooth
-    /// `plastic` without its specular lobe (`diffuse_reflectance` 2x): GGX coat reflection
-    /// plus a base seen through a smooth interface, `(1 - F(wi)) (1 - F(wo))`, exactly the
-    /// formulas of [`crate::material::plastic`]. Renders match camsim.
+    /// camsim's *former* plastic model (before it adopted Mitsuba's rough-coat tables),
+    /// rebuilt from Mitsuba parts: `blendbsdf` (weight 1/2) of `roughplastic` without its
+    /// diffuse lobe (`specular_reflectance` 2) and the smooth `plastic` without its specular
+    /// lobe (`diffuse_reflectance` 2x): GGX coat reflection plus a base seen through a smooth
+    /// interface, `(1 - F(wi)) (1 - F(wo))`. It no longer matches
+    /// [`crate::material::plastic`], whose diffuse lobe is now darker (0.52 instead of 0.80
+    /// at normal incidence for albedo 0.8, ior 1.5, alpha 0.36).
     #[default]
     Matched,
-    /// Mitsuba's `roughplastic` as is. Its coat transmittance and internal reflectance come
-    /// from the rough interface (tabulated), so its diffuse lobe is darker than camsim's:
-    /// a white furnace of albedo 0.8, ior 1.5 sees 0.52 instead of 0.80 at normal incidence
-    /// for alpha 0.36.
+    /// Mitsuba's `roughplastic` as is: the same model as [`crate::material::plastic`]
+    /// (eval within 2.2e-6, pdf within 3.3e-5 relative; tests/plastic_mitsuba.rs).
     Native,
 }
 
