@@ -623,7 +623,12 @@ fn plastic_white_albedo_quadrature() {
     // white directional albedo at normal incidence (mean of 2^22 `sample` weights, standard
     // error 5e-5) is pinned here to 1e-3 (20 standard errors plus the quadrature error; the
     // pointwise comparison with Mitsuba is in tests/plastic_mitsuba.rs).
-    let mitsuba_normal = [((1.33f32, 0.05f32), 0.96821f64), ((1.5, 0.05), 0.95672), ((1.5, 0.1), 0.90904), ((1.33, 0.1), 0.92887)];
+    let mitsuba_normal = [
+        ((1.33f32, 0.05f32), 0.96821f64),
+        ((1.5, 0.05), 0.95672),
+        ((1.5, 0.1), 0.90904),
+        ((1.33, 0.1), 0.92887),
+    ];
     let grid = Grid::hemisphere(CHI2_THETA_RES, CHI2_PHI_RES);
     for ior in [1.33, 1.5, 2.0] {
         for alpha in [0.05, 0.1, 0.5] {

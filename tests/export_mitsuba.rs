@@ -482,19 +482,14 @@ fn cli_exports_and_rejects_bad_input_with_exit_code_2() {
 }
 
 #[test]
-fn rough_plastic_is_matched_by_default_and_native_on_request() {
-    use camsim::export::mitsuba_material::PlasticExport;
+fn plastic_is_written_as_roughplastic_with_camsims_roughness_floor() {
     let s = scene("spheres.toml");
     let (report, tags, _dir) = export(&s);
-    assert!(tags.iter().any(|t| t.name == "bsdf" && t.attrs["type"] == "blendbsdf"));
+    let plastics: Vec<_> = tags
+        .iter()
+        .filter(|t| t.name == "bsdf" && t.attrs["type"] == "roughplastic")
+        .collect();
+    assert!(!plastics.is_empty());
+    assert!(!tags.iter().any(|t| t.name == "bsdf" && t.attrs["type"] == "blendbsdf"));
     assert!(report.not_exported.iter().all(|l| !l.contains("plastic")));
-    let dir = tempfile::tempdir().unwrap();
-    let options = ExportOptions {
-        plastic: PlasticExport::Native,
-        ..ExportOptions::default()
-    };
-    let report = export_mitsuba(&s, dir.path(), &options).unwrap();
-    let xml = std::fs::read_to_string(dir.path().join("scene.xml")).unwrap();
-    assert!(!xml.contains("blendbsdf") && xml.contains("\"roughplastic\""));
-    assert!(report.not_exported.iter().any(|l| l.contains("rough plastic")));
 }

@@ -47,13 +47,29 @@ fn eval_and_pdf_match_mitsuba() {
         for k in 0..3 {
             let err = (f[k] - c.eval[k]).abs() / c.eval[k].abs().max(1e-30);
             worst.0 = worst.0.max(err);
-            assert!(err <= REL_TOL, "a {} ior {} wo {wo} wi {wi}: eval[{k}] {} vs Mitsuba {}", c.alpha, c.ior, f[k], c.eval[k]);
+            assert!(
+                err <= REL_TOL,
+                "a {} ior {} wo {wo} wi {wi}: eval[{k}] {} vs Mitsuba {}",
+                c.alpha,
+                c.ior,
+                f[k],
+                c.eval[k]
+            );
         }
         let err = (pdf as f64 - c.pdf).abs() / c.pdf.abs().max(1e-30);
         worst.1 = worst.1.max(err);
-        assert!(err <= REL_TOL, "a {} ior {} wo {wo} wi {wi}: pdf {pdf} vs Mitsuba {}", c.alpha, c.ior, c.pdf);
+        assert!(
+            err <= REL_TOL,
+            "a {} ior {} wo {wo} wi {wi}: pdf {pdf} vs Mitsuba {}",
+            c.alpha,
+            c.ior,
+            c.pdf
+        );
     }
-    eprintln!("max relative error vs Mitsuba: eval {:.2e}, pdf {:.2e}", worst.0, worst.1);
+    eprintln!(
+        "max relative error vs Mitsuba: eval {:.2e}, pdf {:.2e}",
+        worst.0, worst.1
+    );
 }
 
 /// Mean and standard error of the `sample` weights (red channel) over `n` samples.
@@ -89,7 +105,10 @@ fn directional_albedo_matches_mitsuba() {
         let err = (m - m_ref).abs();
         worst = worst.max(err / m_ref);
         let tol = 3.0 * (se * se + se_ref * se_ref).sqrt() + REL_TOL * m_ref;
-        assert!(err <= tol, "alpha {alpha} ior {ior} diffuse {d} theta {theta}: {m} +- {se} vs Mitsuba {m_ref} +- {se_ref}");
+        assert!(
+            err <= tol,
+            "alpha {alpha} ior {ior} diffuse {d} theta {theta}: {m} +- {se} vs Mitsuba {m_ref} +- {se_ref}"
+        );
     }
     eprintln!("max relative albedo difference vs Mitsuba: {worst:.2e}");
 }

@@ -21,7 +21,7 @@
 //! image distance); Mitsuba's principal point offsets are fractions of the image size with
 //! the opposite sign of camsim's pixel offsets.
 
-use super::mitsuba_material::{PlasticExport, TextureSink, write_bsdf};
+use super::mitsuba_material::{TextureSink, write_bsdf};
 use super::mitsuba_mesh::{build_mesh, mesh_groups, ply_bytes};
 use super::xml::{Xml, num, vec3};
 use super::{ExportOptions, ExportReport, ShapeRecord};
@@ -30,7 +30,7 @@ use crate::error::{Error, Result};
 use crate::image::io::write_atomic;
 use crate::light::Light;
 use crate::math::Vec3;
-use crate::scene::{Scene, SurfaceMaterial};
+use crate::scene::Scene;
 use std::path::{Path, PathBuf};
 
 /// Mitsuba's camera-to-world matrix (row-major 4x4) of `camera` at `time_s`:
@@ -219,14 +219,6 @@ pub fn export_mitsuba(scene: &Scene, dir: &Path, options: &ExportOptions) -> Res
         not_exported: not_exported(scene, time_s),
         ..Default::default()
     };
-    let rough_plastic = |m: &SurfaceMaterial| matches!(m, SurfaceMaterial::Plastic { alpha, .. } if *alpha > 0.0);
-    if options.plastic == PlasticExport::Native && scene.materials.iter().any(rough_plastic) {
-        report.not_exported.push(
-            "camsim's rough plastic model: written as Mitsuba's roughplastic as asked, whose rough-interface \
-             transmittance darkens the diffuse lobe (the default, matched export reproduces camsim's model)"
-                .into(),
-        );
-    }
 
     let mut x = Xml::new();
     x.comment(&format!(
@@ -261,13 +253,7 @@ pub fn export_mitsuba(scene: &Scene, dir: &Path, options: &ExportOptions) -> Res
         let m = g.material as usize;
         if !written[m] {
             written[m] = true;
-            write_bsdf(
-                &mut x,
-                &format!("mat{m}"),
-                &scene.materials[m],
-                options.plastic,
-                &mut sink,
-            )?;
+            write_bsdf(&mut x, &format!("mat{m}"), &scene.materials[m], &mut sink)?;
         }
     }
     for l in &scene.lights {

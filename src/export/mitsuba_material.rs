@@ -7,7 +7,7 @@
 //! | conductor (alpha 0) | as mirror |
 //! | conductor | `roughconductor`, `ggx`, `alpha`, `material="none"`, `specular_reflectance` |
 //! | plastic (alpha 0) | `plastic`, `int_ior`, `ext_ior` 1, `nonlinear` false, `diffuse_reflectance` |
-//! | plastic | [`PlasticExport::Matched`]: `blendbsdf` of a specular-only `roughplastic` and a diffuse-only `plastic`; [`PlasticExport::Native`]: `roughplastic`, `ggx`, `alpha` |
+//! | plastic | `roughplastic`, `ggx`, `alpha` (at least 1e-3, as camsim renders it), `int_ior`, `nonlinear = false`: the same model as camsim's |
 //!
 //! Every BSDF is wrapped in `twosided` (camsim surfaces reflect from both sides).
 //!
@@ -199,23 +199,6 @@ fn mirror(x: &mut Xml, color: Vec3) {
     x.close();
 }
 
-/// How camsim's rough plastic is written.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum PlasticExport {
-    /// camsim's *former* plastic model (before it adopted Mitsuba's rough-coat tables),
-    /// rebuilt from Mitsuba parts: `blendbsdf` (weight 1/2) of `roughplastic` without its
-    /// diffuse lobe (`specular_reflectance` 2) and the smooth `plastic` without its specular
-    /// lobe (`diffuse_reflectance` 2x): GGX coat reflection plus a base seen through a smooth
-    /// interface, `(1 - F(wi)) (1 - F(wo))`. It no longer matches
-    /// [`crate::material::plastic`], whose diffuse lobe is now darker (0.52 instead of 0.80
-    /// at normal incidence for albedo 0.8, ior 1.5, alpha 0.36).
-    #[default]
-    Matched,
-    /// Mitsuba's `roughplastic` as is: the same model as [`crate::material::plastic`]
-    /// (eval within 2.2e-6, pdf within 3.3e-5 relative; tests/plastic_mitsuba.rs).
-    Native,
-}
-
 fn plastic_coat(x: &mut Xml, ior: f32, alpha: f32) {
     x.prop("string", "distribution", "ggx");
     x.prop("float", "alpha", &num(alpha));
@@ -226,13 +209,7 @@ fn plastic_coat(x: &mut Xml, ior: f32, alpha: f32) {
 }
 
 /// Writes material `m` as a top-level `twosided` BSDF with id `id`.
-pub fn write_bsdf(
-    x: &mut Xml,
-    id: &str,
-    m: &SurfaceMaterial,
-    plastic: PlasticExport,
-    sink: &mut TextureSink,
-) -> Result<()> {
+pub fn write_bsdf(x: &mut Xml, id: &str, m: &SurfaceMaterial, sink: &mut TextureSink) -> Result<()> {
     x.open("bsdf", &[("type", "twosided"), ("id", id)]);
     match m {
         SurfaceMaterial::Lambertian { albedo } => {
@@ -251,40 +228,14 @@ pub fn write_bsdf(
             x.prop("rgb", "specular_reflectance", &vec3(*color));
             x.close();
         }
-        SurfaceMaterial::Plastic { diffuse, ior, alpha } if *alpha == 0.0 => {
-            // Smooth interface: Mitsuba's plastic is camsim's model with a delta coat.
-            x.open("bsdf", &[("type", "plastic")]);
-            x.prop("float", "int_ior", &num(*ior));
-            x.prop("float", "ext_ior", "1");
-            x.prop("boolean", "nonlinear", "false");
+        SurfaceMaterial::Plastic { diffuse, ior, alpha } => {
+            // camsim's plastic is Mitsuba's roughplastic (src/material/plastic.rs), a smooth
+            // coat included: camsim renders alpha 0 as 1e-3 with the rough-coat tables.
+            x.open("bsdf", &[("type", "roughplastic")]);
+            plastic_coat(x, *ior, alpha.max(1e-3));
             texture_prop(x, "diffuse_reflectance", diffuse, 1.0, sink, id)?;
             x.close();
         }
-        SurfaceMaterial::Plastic { diffuse, ior, alpha } => match plastic {
-            PlasticExport::Native => {
-                x.open("bsdf", &[("type", "roughplastic")]);
-                plastic_coat(x, *ior, *alpha);
-                texture_prop(x, "diffuse_reflectance", diffuse, 1.0, sink, id)?;
-                x.close();
-            }
-            PlasticExport::Matched => {
-                x.open("bsdf", &[("type", "blendbsdf")]);
-                x.prop("float", "weight", "0.5");
-                x.open("bsdf", &[("type", "roughplastic")]);
-                plastic_coat(x, *ior, *alpha);
-                x.prop("rgb", "diffuse_reflectance", "0, 0, 0");
-                texture_prop(x, "specular_reflectance", &Texture::Constant(Vec3::ONE), 2.0, sink, id)?;
-                x.close();
-                x.open("bsdf", &[("type", "plastic")]);
-                x.prop("float", "int_ior", &num(*ior));
-                x.prop("float", "ext_ior", "1");
-                x.prop("boolean", "nonlinear", "false");
-                x.prop("rgb", "specular_reflectance", "0, 0, 0");
-                texture_prop(x, "diffuse_reflectance", diffuse, 2.0, sink, id)?;
-                x.close();
-                x.close();
-            }
-        },
     }
     x.close();
     Ok(())

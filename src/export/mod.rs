@@ -33,8 +33,6 @@ pub struct ExportOptions {
     /// Width and height (texels) of the images that procedural textures without a Mitsuba
     /// equivalent (grid, noise) are baked into.
     pub bake_size: u32,
-    /// How rough plastics are written (default: camsim's model rebuilt from Mitsuba parts).
-    pub plastic: mitsuba_material::PlasticExport,
 }
 
 impl Default for ExportOptions {
@@ -44,7 +42,6 @@ impl Default for ExportOptions {
             max_depth: None,
             frame: 0,
             bake_size: 1024,
-            plastic: mitsuba_material::PlasticExport::Matched,
         }
     }
 }

@@ -159,7 +159,10 @@ fn mitsuba_vndf(alpha: f32, wi: Vec3, u: Vec2) -> Vec3 {
     let norm = 1.0 / (sin_theta * py + cos_theta * z);
     let (sx, sy) = ((cos_theta * py - sin_theta * z) * norm, px * norm);
     // Rotate and unstretch.
-    let (mx, my) = ((cos_phi * sx - sin_phi * sy) * alpha, (sin_phi * sx + cos_phi * sy) * alpha);
+    let (mx, my) = (
+        (cos_phi * sx - sin_phi * sy) * alpha,
+        (sin_phi * sx + cos_phi * sy) * alpha,
+    );
     Vec3::new(-mx, -my, 1.0).normalize()
 }
 
@@ -204,12 +207,20 @@ impl PlasticCoat {
                 let cos_t = (1.0 - (1.0 - c * c) / (eta_it * eta_it)).max(0.0).sqrt();
                 let cos_t = if c >= 0.0 { cos_t } else { -cos_t };
                 let wt = -wi / eta_it + m * (c / eta_it - cos_t);
-                if wt.z * wi.z >= 0.0 { 0.0 } else { ggx.g1(wt, m) * (1.0 - f) }
+                if wt.z * wi.z >= 0.0 {
+                    0.0
+                } else {
+                    ggx.g1(wt, m) * (1.0 - f)
+                }
             }) as f32;
             // Internal reflection (relative index 1 / eta): F(wi.m) G1(wr, m) above the surface.
             let r = vndf_quadrature(ggx, wi, &nodes_int, |m| {
                 let wr = reflect(wi, m);
-                if wr.z <= 0.0 { 0.0 } else { ggx.g1(wr, m) * fresnel_dielectric(wi.dot(m), 1.0 / eta) }
+                if wr.z <= 0.0 {
+                    0.0
+                } else {
+                    ggx.g1(wr, m) * fresnel_dielectric(wi.dot(m), 1.0 / eta)
+                }
             });
             int_sum += r * mu as f64;
         }
@@ -237,10 +248,11 @@ impl PlasticCoat {
         let key = (alpha.to_bits(), eta.to_bits());
         LOCAL.with(|local| {
             let mut local = local.borrow_mut();
-            if let Some(c) = local.0 {
-                if c.alpha.to_bits() == key.0 && c.eta.to_bits() == key.1 {
-                    return c;
-                }
+            if let Some(c) = local.0
+                && c.alpha.to_bits() == key.0
+                && c.eta.to_bits() == key.1
+            {
+                return c;
             }
             let c = match local.1.get(&key) {
                 Some(c) => *c,

@@ -37,9 +37,7 @@ impl SurfaceMaterial {
                     }
                 }
             }
-            SurfaceMaterial::Plastic { diffuse, ior, alpha } => {
-                Bsdf::plastic(diffuse.eval(uv), *ior, alpha.max(1e-3))
-            }
+            SurfaceMaterial::Plastic { diffuse, ior, alpha } => Bsdf::plastic(diffuse.eval(uv), *ior, alpha.max(1e-3)),
         }
     }
 
