@@ -642,10 +642,10 @@ fn plastic_white_albedo_quadrature() {
                     max = (albedo, theta);
                 }
                 assert!(albedo <= 1.0, "{bsdf:?} theta_o {theta}: {albedo}");
-                if theta == 0.0 {
-                    if let Some((_, m)) = mitsuba_normal.iter().find(|(k, _)| *k == (ior, alpha)) {
-                        assert!((albedo - m).abs() <= 1e-3, "{bsdf:?}: {albedo} vs Mitsuba {m}");
-                    }
+                if theta == 0.0
+                    && let Some((_, m)) = mitsuba_normal.iter().find(|(k, _)| *k == (ior, alpha))
+                {
+                    assert!((albedo - m).abs() <= 1e-3, "{bsdf:?}: {albedo} vs Mitsuba {m}");
                 }
             }
             eprintln!("plastic ior {ior} alpha {alpha}: max albedo {max:?}");
