@@ -44,16 +44,14 @@ fn eval_and_pdf_match_mitsuba() {
         let (wo, wi) = (v(c.wo), v(c.wi));
         let (f, pdf) = bsdf.eval_pdf(wo, wi);
         let f = [f.x as f64, f.y as f64, f.z as f64];
-        for k in 0..3 {
-            let err = (f[k] - c.eval[k]).abs() / c.eval[k].abs().max(1e-30);
+        for (k, (&got, &want)) in f.iter().zip(&c.eval).enumerate() {
+            let err = (got - want).abs() / want.abs().max(1e-30);
             worst.0 = worst.0.max(err);
             assert!(
                 err <= REL_TOL,
-                "a {} ior {} wo {wo} wi {wi}: eval[{k}] {} vs Mitsuba {}",
+                "a {} ior {} wo {wo} wi {wi}: eval[{k}] {got} vs Mitsuba {want}",
                 c.alpha,
-                c.ior,
-                f[k],
-                c.eval[k]
+                c.ior
             );
         }
         let err = (pdf as f64 - c.pdf).abs() / c.pdf.abs().max(1e-30);
