@@ -4,7 +4,9 @@
 //! Units: RGB radiance in nits (see `lib.rs`). Surfaces reflect from both sides; emitters
 //! emit from their front face (unless two-sided). `max_depth` counts path segments from the
 //! camera: 1 shows emitters only, 2 adds direct lighting, and so on (Mitsuba's convention).
-//! Russian roulette starts after three segments. Each pixel sample draws its random numbers
+//! Russian roulette starts at the fifth segment, as in Mitsuba 3 (`rr_depth = 5`), with
+//! the same survival probability (the throughput's largest component, at most 0.95), so the
+//! two renderers' per-sample variances agree (bench/mitsuba_speed.py). Each pixel sample draws its random numbers
 //! from its own counter-based stream, so output is bit-identical for any thread count.
 
 use crate::accel::Bvh;
@@ -28,7 +30,7 @@ const CAMERA_DIMS: u32 = 5;
 /// every path).
 const DIMS_PER_BOUNCE: u32 = 8;
 /// Paths longer than this many segments may be ended by Russian roulette.
-const RR_START_DEPTH: u32 = 3;
+const RR_START_DEPTH: u32 = 5;
 
 /// What a path tracer needs: the scene, its BVH and the light distribution.
 pub struct PathTracer<'a> {
