@@ -44,8 +44,11 @@ LLVM = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
 DEFAULT_SCENES = {"cornell": (512, 512), "spheres": (384, 288), "robot_gltf": (256, 256)}
 
 
-def pick_variant():
+def pick_variant(want="llvm_ad_rgb"):
     import mitsuba as mi
+    if want == "scalar_rgb":
+        mi.set_variant("scalar_rgb")
+        return mi, "scalar_rgb", "scalar_rgb (asked for; 2 threads, no SIMD across samples)"
     if "DRJIT_LIBLLVM_PATH" not in os.environ and os.path.exists(LLVM):
         os.environ["DRJIT_LIBLLVM_PATH"] = LLVM
     try:
@@ -134,8 +137,10 @@ def main():
                     help="scenes/mitsuba/NAME.toml; resolution from the defaults or the scene file")
     ap.add_argument("--levels", type=int, nargs=2, default=[16, 64], help="the two spp levels")
     ap.add_argument("--ref-spp", type=int, default=256, help="spp of each half of the reference")
+    ap.add_argument("--variant", choices=["llvm_ad_rgb", "scalar_rgb"], default="llvm_ad_rgb",
+                    help="Mitsuba variant (llvm_ad_rgb falls back to scalar_rgb without LLVM, and says so)")
     args = ap.parse_args()
-    mi, variant, variant_line = pick_variant()
+    mi, variant, variant_line = pick_variant(args.variant)
     print(f"Mitsuba {mi.__version__} {variant_line}; camsim {args.camsim}; {os.cpu_count()} cores, "
           f"load average {os.getloadavg()[0]:.2f}", flush=True)
     tmp = tempfile.mkdtemp(prefix="camsim-mitsuba-speed-")
