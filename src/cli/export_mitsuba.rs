@@ -1,7 +1,7 @@
 //! `camsim export-mitsuba SCENE --out DIR`: write the scene as a Mitsuba 3 scene
 //! (`DIR/scene.xml`, meshes, textures, `export.json`) that renders camsim's `radiance.exr`.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::export::{ExportOptions, export_mitsuba};
 use clap::Args;
 use std::path::PathBuf;
@@ -37,15 +37,7 @@ pub fn run(args: &ExportMitsubaArgs) -> Result<()> {
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
-    if let (Some(w), Some(h)) = (args.width, args.height) {
-        if w as u64 * h as u64 > crate::camera::MAX_PIXELS {
-            return Err(Error::Usage(format!(
-                "--width {w} --height {h}: exceeds the limit of {} pixels",
-                crate::camera::MAX_PIXELS
-            )));
-        }
-        scene.camera = scene.camera.with_resolution(w, h);
-    }
+    super::render::apply_resolution(&mut scene, args.width, args.height)?;
     let options = ExportOptions {
         spp: args.spp,
         max_depth: args.max_depth,

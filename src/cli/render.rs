@@ -88,15 +88,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if let Some(v) = args.frames {
         scene.render.frames = v;
     }
-    if let (Some(w), Some(h)) = (args.width, args.height) {
-        if w as u64 * h as u64 > crate::camera::MAX_PIXELS {
-            return Err(Error::Usage(format!(
-                "--width {w} --height {h}: exceeds the limit of {} pixels",
-                crate::camera::MAX_PIXELS
-            )));
-        }
-        scene.camera = scene.camera.with_resolution(w, h);
-    }
+    apply_resolution(&mut scene, args.width, args.height)?;
     let out = args.out.clone().unwrap_or_else(|| {
         let stem = args
             .scene
@@ -122,6 +114,22 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         report.render_s,
         report.msamples_per_s()
     );
+    Ok(())
+}
+
+/// Applies `--width W --height H` (both or neither; clap enforces that) to the scene's
+/// camera, keeping the horizontal field of view; a usage error above
+/// [`crate::camera::MAX_PIXELS`].
+pub fn apply_resolution(scene: &mut Scene, width: Option<u32>, height: Option<u32>) -> Result<()> {
+    if let (Some(w), Some(h)) = (width, height) {
+        if w as u64 * h as u64 > crate::camera::MAX_PIXELS {
+            return Err(Error::Usage(format!(
+                "--width {w} --height {h}: exceeds the limit of {} pixels",
+                crate::camera::MAX_PIXELS
+            )));
+        }
+        scene.camera = scene.camera.with_resolution(w, h);
+    }
     Ok(())
 }
 
