@@ -161,6 +161,7 @@ impl Bvh {
 
     /// Calls `visit(triangle, t)` for every triangle the ray meets with `t` in
     /// `[1e-4, t_max)`, in no particular order (the ground truth's amodal masks use it).
+    #[inline(always)]
     pub fn for_each_hit(&self, origin: Vec3, dir: Vec3, t_max: f32, mut visit: impl FnMut(u32, f32)) {
         if self.triangles.is_empty() {
             return;

@@ -131,6 +131,7 @@ impl MotionField {
 
 /// The truth of the chief ray through continuous pixel position `pixel` of `camera` at
 /// `time_s`.
+#[inline(always)]
 pub fn trace_pixel(scene: &Scene, world: &World, camera: &Camera, pixel: Vec2, time_s: f64) -> PixelTruth {
     let (origin, rotation) = camera.pose_at(time_s);
     let dir = (rotation * camera.camera_direction(pixel)).normalize();
@@ -176,12 +177,79 @@ pub fn trace_pixel(scene: &Scene, world: &World, camera: &Camera, pixel: Vec2, t
 }
 
 /// Instance id seen by the chief ray through `pixel` (0 for the background).
+#[inline(always)]
 fn instance_at(scene: &Scene, world: &World, camera: &Camera, pixel: Vec2, time_s: f64) -> u32 {
     let (origin, rotation) = camera.pose_at(time_s);
     let dir = (rotation * camera.camera_direction(pixel)).normalize();
     world.intersect(origin, dir, f32::INFINITY, time_s).map_or(0, |wh| {
         scene.instances[scene.geometry.triangles[wh.hit.triangle as usize].instance as usize].instance_id
     })
+}
+
+/// A row of the truth pass: pixel truths, coverages and the instances met along each chief ray.
+type Row = (Vec<PixelTruth>, Vec<f32>, Vec<u32>);
+
+/// Row `y` of the truth pass: on x86-64 CPUs with AVX2, FMA, BMI and LZCNT, a copy compiled
+/// for them (the BVH traversal inlines into it), as the path tracer's tile loop does; the
+/// results are the same to the last bit.
+fn truth_row(scene: &Scene, world: &World, camera: &Camera, y: u32, time_s: f64, grid: u32) -> Row {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+            && std::arch::is_x86_feature_detected!("bmi1")
+            && std::arch::is_x86_feature_detected!("bmi2")
+            && std::arch::is_x86_feature_detected!("lzcnt")
+        {
+            // SAFETY: the CPU has every feature the copy is compiled for.
+            return unsafe { truth_row_x86_64_v3(scene, world, camera, y, time_s, grid) };
+        }
+    }
+    truth_row_portable(scene, world, camera, y, time_s, grid)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+unsafe fn truth_row_x86_64_v3(scene: &Scene, world: &World, camera: &Camera, y: u32, time_s: f64, grid: u32) -> Row {
+    truth_row_portable(scene, world, camera, y, time_s, grid)
+}
+
+#[inline(always)]
+fn truth_row_portable(scene: &Scene, world: &World, camera: &Camera, y: u32, time_s: f64, grid: u32) -> Row {
+    let w = camera.width;
+    let mut px = Vec::with_capacity(w as usize);
+    let mut cov = Vec::with_capacity(w as usize);
+    let mut seen: Vec<u32> = Vec::new();
+    let (origin, rotation) = camera.pose_at(time_s);
+    for x in 0..w {
+        let centre = Vec2::new(x as f32, y as f32);
+        let t = trace_pixel(scene, world, camera, centre, time_s);
+        let mut same = 0;
+        for j in 0..grid {
+            for i in 0..grid {
+                let off = Vec2::new(
+                    (i as f32 + 0.5) / grid as f32 - 0.5,
+                    (j as f32 + 0.5) / grid as f32 - 0.5,
+                );
+                if instance_at(scene, world, camera, centre + off, time_s) == t.instance_id {
+                    same += 1;
+                }
+            }
+        }
+        cov.push(same as f32 / (grid * grid) as f32);
+        // Amodal: every instance the chief ray passes through, each counted once.
+        let dir = (rotation * camera.camera_direction(centre)).normalize();
+        let mut here: Vec<u32> = Vec::new();
+        world.for_each_hit(origin, dir, f32::INFINITY, time_s, |tri| {
+            let inst = scene.geometry.triangles[tri as usize].instance;
+            if !here.contains(&inst) {
+                here.push(inst);
+            }
+        });
+        seen.extend_from_slice(&here);
+        px.push(t);
+    }
+    (px, cov, seen)
 }
 
 impl Truth {
@@ -191,43 +259,9 @@ impl Truth {
         let (w, h) = (camera.width, camera.height);
         let grid = options.coverage_grid.max(1);
         let n_inst = scene.instances.len();
-        let rows: Vec<(Vec<PixelTruth>, Vec<f32>, Vec<u32>)> = (0..h)
+        let rows: Vec<Row> = (0..h)
             .into_par_iter()
-            .map(|y| {
-                let mut px = Vec::with_capacity(w as usize);
-                let mut cov = Vec::with_capacity(w as usize);
-                let mut seen: Vec<u32> = Vec::new();
-                let (origin, rotation) = camera.pose_at(time_s);
-                for x in 0..w {
-                    let centre = Vec2::new(x as f32, y as f32);
-                    let t = trace_pixel(scene, world, camera, centre, time_s);
-                    let mut same = 0;
-                    for j in 0..grid {
-                        for i in 0..grid {
-                            let off = Vec2::new(
-                                (i as f32 + 0.5) / grid as f32 - 0.5,
-                                (j as f32 + 0.5) / grid as f32 - 0.5,
-                            );
-                            if instance_at(scene, world, camera, centre + off, time_s) == t.instance_id {
-                                same += 1;
-                            }
-                        }
-                    }
-                    cov.push(same as f32 / (grid * grid) as f32);
-                    // Amodal: every instance the chief ray passes through, each counted once.
-                    let dir = (rotation * camera.camera_direction(centre)).normalize();
-                    let mut here: Vec<u32> = Vec::new();
-                    world.for_each_hit(origin, dir, f32::INFINITY, time_s, |tri| {
-                        let inst = scene.geometry.triangles[tri as usize].instance;
-                        if !here.contains(&inst) {
-                            here.push(inst);
-                        }
-                    });
-                    seen.extend_from_slice(&here);
-                    px.push(t);
-                }
-                (px, cov, seen)
-            })
+            .map(|y| truth_row(scene, world, camera, y, time_s, grid))
             .collect();
         let mut pixels = Vec::with_capacity((w * h) as usize);
         let mut coverage = Vec::with_capacity((w * h) as usize);

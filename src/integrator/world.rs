@@ -73,6 +73,7 @@ impl<'a> World<'a> {
 
     /// Calls `visit(triangle)` for every triangle along the ray up to `t_max` at `time_s`,
     /// static and moving, in no particular order.
+    #[inline(always)]
     pub fn for_each_hit(&self, origin: Vec3, dir: Vec3, t_max: f32, time_s: f64, mut visit: impl FnMut(u32)) {
         self.bvh.for_each_hit(origin, dir, t_max, |tri, _| visit(tri));
         for m in &self.moving {
