@@ -321,6 +321,14 @@ impl Camera {
         [[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]]
     }
 
+    /// True when continuous pixel position `q` lies on the image, `[-0.5, W - 0.5] x
+    /// [-0.5, H - 0.5]` (pixel centres at integers, so this is the outer edge of the pixels).
+    #[inline]
+    pub fn in_image(&self, q: Vec2) -> bool {
+        let (w, h) = (self.width as f32, self.height as f32);
+        q.x >= -0.5 && q.y >= -0.5 && q.x <= w - 0.5 && q.y <= h - 0.5
+    }
+
     /// Pixel pitch, micrometres.
     pub fn pixel_pitch_um(&self) -> f32 {
         self.lens.pixel_pitch_um(self.width)

@@ -274,12 +274,7 @@ impl<'a> PathTracer<'a> {
     fn render_tile(&self, x0: u32, y0: u32, x1: u32, y1: u32, settings: &RenderSettings) -> Vec<(Vec3, Vec3)> {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-                && std::arch::is_x86_feature_detected!("bmi1")
-                && std::arch::is_x86_feature_detected!("bmi2")
-                && std::arch::is_x86_feature_detected!("lzcnt")
-            {
+            if crate::math::has_x86_64_v3() {
                 // SAFETY: the CPU has every feature the copy is compiled for.
                 return unsafe { self.render_tile_x86_64_v3(x0, y0, x1, y1, settings) };
             }

@@ -195,12 +195,7 @@ type Row = (Vec<PixelTruth>, Vec<f32>, Vec<u32>);
 fn truth_row(scene: &Scene, world: &World, camera: &Camera, y: u32, time_s: f64, grid: u32) -> Row {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma")
-            && std::arch::is_x86_feature_detected!("bmi1")
-            && std::arch::is_x86_feature_detected!("bmi2")
-            && std::arch::is_x86_feature_detected!("lzcnt")
-        {
+        if crate::math::has_x86_64_v3() {
             // SAFETY: the CPU has every feature the copy is compiled for.
             return unsafe { truth_row_x86_64_v3(scene, world, camera, y, time_s, grid) };
         }
@@ -356,6 +351,17 @@ pub fn anchor_position(scene: &Scene, anchor: &Anchor, time_s: f64) -> Result<Ve
     }
 }
 
+/// Whether something lies between the camera's centre of projection at `time_s` and the
+/// world point `p`: the point itself lies at distance `dist`, and anything nearer than
+/// `dist (1 - 1e-4) - 1e-5` (a margin for the rounding of hit points) hides it. `None` when
+/// `p` is the centre itself.
+pub fn occluded_from_camera(world: &World, camera: &Camera, p: Vec3, time_s: f64) -> Option<bool> {
+    let (centre, _) = camera.pose_at(time_s);
+    let to = p - centre;
+    let dist = to.length();
+    (dist > 0.0).then(|| world.occluded(centre, to / dist, dist * (1.0 - 1e-4) - 1e-5, time_s))
+}
+
 /// Displacement (pixels), scene flow (metres) and occlusion bits ([`OCCLUDED`],
 /// [`OUT_OF_VIEW`]) of what `seen` (traced at `pixel`) shows, carried to `time_s`.
 pub fn pixel_motion(
@@ -368,8 +374,7 @@ pub fn pixel_motion(
 ) -> (Vec2, Vec3, u32) {
     let (anchor, position) = (&seen.anchor, seen.position);
     let (centre, _) = camera.pose_at(time_s);
-    let (w, h) = (camera.width as f32, camera.height as f32);
-    let in_view = |q: Vec2| q.x >= -0.5 && q.y >= -0.5 && q.x <= w - 0.5 && q.y <= h - 0.5;
+    let in_view = |q: Vec2| camera.in_image(q);
     match anchor_position(scene, anchor, time_s) {
         Err(dir) => {
             let Some(q) = camera.project_direction_at(dir, time_s) else {
@@ -387,11 +392,7 @@ pub fn pixel_motion(
                 return (Vec2::NAN, flow3, OUT_OF_VIEW);
             };
             let mut bits = if in_view(q) { 0 } else { OUT_OF_VIEW };
-            let to = p - centre;
-            let dist = to.length();
-            // The point itself lies at `dist`; anything nearer (beyond a relative 1e-4 for
-            // the hit's rounding) hides it.
-            if dist > 0.0 && world.occluded(centre, to / dist, dist * (1.0 - 1e-4) - 1e-5, time_s) {
+            if occluded_from_camera(world, camera, p, time_s) == Some(true) {
                 bits |= OCCLUDED;
             }
             (q - pixel, flow3, bits)

@@ -16,7 +16,7 @@
 //! relative 1e-4 short of the point, for the point's own surface).
 
 use crate::camera::Camera;
-use crate::integrator::truth::Truth;
+use crate::integrator::truth::{Truth, occluded_from_camera};
 use crate::integrator::world::World;
 use crate::math::{Vec2, Vec3};
 use crate::scene::Scene;
@@ -142,12 +142,10 @@ fn view_at(camera: &Camera, time_s: f64) -> PinholeView {
     PinholeView::from_extrinsics(k, r.as_dmat3(), t.as_dvec3())
 }
 
-/// True when nothing lies between the camera centre at `time_s` and the world point `p`.
+/// True when nothing lies between the camera centre at `time_s` and the world point `p`
+/// (the truth pass's occlusion test, [`occluded_from_camera`]).
 pub fn point_visible(world: &World, camera: &Camera, p: Vec3, time_s: f64) -> bool {
-    let (c, _) = camera.pose_at(time_s);
-    let to = p - c;
-    let dist = to.length();
-    dist > 0.0 && !world.occluded(c, to / dist, dist * (1.0 - 1e-4) - 1e-5, time_s)
+    occluded_from_camera(world, camera, p, time_s) == Some(false)
 }
 
 /// The homography of instance `i`'s plane from `ta` to `tb`, if the instance is planar.
@@ -232,7 +230,7 @@ pub fn frame_labels(
         *e = (e.0.min(x), e.1.min(y), e.2.max(x), e.3.max(y));
     }
     let (c, rot) = camera.pose_at(t);
-    let in_view = |q: Vec2| q.x >= -0.5 && q.y >= -0.5 && q.x <= w as f32 - 0.5 && q.y <= h as f32 - 0.5;
+    let in_view = |q: Vec2| camera.in_image(q);
     (0..n)
         .map(|i| {
             let inst = &scene.instances[i];
