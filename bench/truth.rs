@@ -10,6 +10,7 @@ use camsim::dataset::bundle::FrameTruth;
 use camsim::integrator::path::PathTracer;
 use camsim::integrator::world::World;
 use camsim::scene::RenderSettings;
+use camsim::truth::labels::SceneFeatures;
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
@@ -26,6 +27,7 @@ fn truth_overhead(c: &mut Criterion) {
     };
     let tracer = PathTracer::new(&scene, &bvh, scene.render.max_depth);
     let world = World::new(&scene, &bvh);
+    let features = SceneFeatures::new(&scene);
     let mut g = c.benchmark_group("truth");
     g.sample_size(10)
         .sampling_mode(SamplingMode::Flat)
@@ -37,12 +39,12 @@ fn truth_overhead(c: &mut Criterion) {
     g.bench_function("colour_16spp_plus_truth_320x240", |b| {
         b.iter(|| {
             let film = tracer.render(black_box(&settings), &|_| {});
-            let truth = FrameTruth::render(&scene, &world, &scene.camera, 0);
+            let truth = FrameTruth::render(&scene, &world, &features, &scene.camera, 0);
             (film, truth)
         })
     });
     g.bench_function("truth_only_320x240", |b| {
-        b.iter(|| FrameTruth::render(&scene, &world, &scene.camera, 0))
+        b.iter(|| FrameTruth::render(&scene, &world, &features, &scene.camera, 0))
     });
     g.finish();
 }

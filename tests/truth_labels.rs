@@ -12,6 +12,7 @@ use camsim::integrator::world::World;
 use camsim::math::{Vec2, Vec3, luminance};
 use camsim::scene::{Scene, load_str};
 use camsim::truth::homography::apply;
+use camsim::truth::labels::SceneFeatures;
 use glam::{DMat3, DVec2};
 use std::path::Path;
 
@@ -171,7 +172,8 @@ fn coco_masks_boxes_and_keypoints_agree_with_the_truth() {
     let scene = scene(OBJECTS);
     let bvh = Bvh::build(&scene.geometry);
     let world = World::new(&scene, &bvh);
-    let ft = FrameTruth::render(&scene, &world, &scene.camera, 0);
+    let features = SceneFeatures::new(&scene);
+    let ft = FrameTruth::render(&scene, &world, &features, &scene.camera, 0);
     let dir = tempfile::tempdir().unwrap();
     ft.write(&scene, dir.path()).unwrap();
     let path = write_annotations(&scene, dir.path(), 1).unwrap();
@@ -316,8 +318,9 @@ illuminance_lux = 1000.0
     let scene = scene(text);
     let bvh = Bvh::build(&scene.geometry);
     let world = World::new(&scene, &bvh);
+    let features = SceneFeatures::new(&scene);
     let cam = &scene.camera;
-    let ft = FrameTruth::render(&scene, &world, cam, 0);
+    let ft = FrameTruth::render(&scene, &world, &features, cam, 0);
     // Sliding plane: flow = f * displacement / Z, the same at every pixel of it (0.1 s: 3 cm, 1 cm).
     let (du, dv) = (cam.fx * 0.03 / 4.0, -cam.fy * 0.01 / 4.0);
     let mut n = 0;

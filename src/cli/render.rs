@@ -167,6 +167,13 @@ pub fn render_to(scene: &Scene, out: &Path, progress: bool, truth: bool) -> Resu
     bar.set_prefix(format!("rendering {name}"));
     let frames = scene.render.frames;
     bar.set_length(pixels * frames as u64);
+    // What the truth of every frame shares: the moving instances' BVHs and the meshes' features.
+    let truth_context = truth.then(|| {
+        (
+            crate::integrator::world::World::new(scene, &bvh),
+            crate::truth::labels::SceneFeatures::new(scene),
+        )
+    });
     // Only the rendering is timed (as Mitsuba's `mi.render`), not the truth pass or the writes.
     let mut render_s = 0.0;
     let mut files = Vec::new();
@@ -183,9 +190,8 @@ pub fn render_to(scene: &Scene, out: &Path, progress: bool, truth: bool) -> Resu
         };
         std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
         files.extend(write_frame(&frame, &scene.sensor, &dir, scene.render.frame_time_s(k))?);
-        if truth {
-            let world = crate::integrator::world::World::new(scene, &bvh);
-            let labels = crate::dataset::bundle::FrameTruth::render(scene, &world, &frame.camera, k);
+        if let Some((world, features)) = &truth_context {
+            let labels = crate::dataset::bundle::FrameTruth::render(scene, world, features, &frame.camera, k);
             files.extend(labels.write(scene, &dir)?);
         }
         let s = frame.imaging.settings;

@@ -38,7 +38,7 @@ pub fn write_frame(scene: &Scene, bvh: &Bvh, k: u32, frame_dir: &Path, progress:
     let t_k = scene.render.frame_time_s(k);
     crate::cli::render::write_frame(&frame, &scene.sensor, &tmp, t_k)?;
     let world = World::new(scene, bvh);
-    let labels = FrameTruth::render(scene, &world, &frame.camera, k);
+    let labels = FrameTruth::render(scene, &world, &SceneFeatures::new(scene), &frame.camera, k);
     labels.write(scene, &tmp)?;
     std::fs::rename(&tmp, frame_dir).map_err(|e| Error::io(frame_dir, e))
 }
@@ -63,22 +63,14 @@ pub struct FrameTruth {
 }
 
 impl FrameTruth {
-    /// Runs the truth pass for frame `k` through `camera`.
-    pub fn render(scene: &Scene, world: &World, camera: &Camera, k: u32) -> Self {
+    /// Runs the truth pass for frame `k` through `camera`; `world` and `features` are the
+    /// scene's, built once for all its frames.
+    pub fn render(scene: &Scene, world: &World, features: &SceneFeatures, camera: &Camera, k: u32) -> Self {
         let t = |k: i64| k as f64 / scene.render.frame_rate;
         let truth = Truth::render(scene, world, camera, t(k as i64), &TruthOptions::default());
         let forward = truth.motion_to(scene, world, camera, t(k as i64 + 1));
         let backward = truth.motion_to(scene, world, camera, t(k as i64 - 1));
-        let features = SceneFeatures::new(scene);
-        let objects = frame_labels(
-            scene,
-            world,
-            camera,
-            &features,
-            &truth,
-            t(k as i64 + 1),
-            t(k as i64 - 1),
-        );
+        let objects = frame_labels(scene, world, camera, features, &truth, t(k as i64 + 1), t(k as i64 - 1));
         let albedo: Vec<Vec3> = truth.pixels.iter().map(|p| p.albedo).collect();
         let normal: Vec<Vec3> = truth.pixels.iter().map(|p| p.normal).collect();
         let boundaries = boundary_maps(
