@@ -147,6 +147,26 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         out.display(),
         truth_sheet.display()
     );
+    // The classical detectors scored on that sequence: Canny against the boundary truth,
+    // Harris against the projected corners, with overlays of hits and misses.
+    for task in [crate::eval::Task::Edges, crate::eval::Task::Corners] {
+        let eval_out = out.join("eval").join(task.name());
+        let options = crate::eval::EvalOptions {
+            predictions: None,
+            overlays: 3,
+            quiet: args.quiet,
+        };
+        let r = crate::eval::run(task, &out, &eval_out, &options)?;
+        r.write(&eval_out)?;
+        println!(
+            "  eval {:<8} {} = {:.3} ({}) -> {}/ (metrics.md, overlay_*.png)",
+            task.name(),
+            r.headline.name,
+            r.headline.value,
+            r.table.first().map(|(k, v)| format!("{k}: {v}")).unwrap_or_default(),
+            eval_out.display()
+        );
+    }
     // The EMVA 1288 measurement of the worked-example sensor, with its plots.
     println!("  emva: EMVA 1288 measurement of the emva_example sensor");
     super::emva::run(&super::emva::EmvaArgs {
@@ -163,7 +183,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         &sheet,
     )?;
     println!(
-        "done: in {}/ each scene has image.png (exposed by its camera), radiance.exr (nits), irradiance.exr (lux) and camera.json; all images side by side: {} (the sensor at three ISOs: iso_series.png; EMVA 1288 plots in emva/; a labelled sequence with its ground truth in labelled/)",
+        "done: in {}/ each scene has image.png (exposed by its camera), radiance.exr (nits), irradiance.exr (lux) and camera.json; all images side by side: {} (the sensor at three ISOs: iso_series.png; EMVA 1288 plots in emva/; a labelled sequence with its ground truth in labelled/, its edge and corner evaluations in labelled/eval/)",
         args.out.display(),
         sheet.display()
     );

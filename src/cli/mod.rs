@@ -3,7 +3,9 @@
 pub mod check;
 pub mod demo;
 pub mod emva;
+pub mod eval;
 pub mod export_mitsuba;
+pub mod filter;
 pub mod generate;
 pub mod meter;
 pub mod optics;
@@ -42,6 +44,10 @@ pub enum Command {
     Verify(verify::VerifyArgs),
     /// Write a scene as a Mitsuba 3 scene (scene.xml, PLY meshes, textures) that renders radiance.exr.
     ExportMitsuba(export_mitsuba::ExportMitsubaArgs),
+    /// Score a detector over a dataset against its ground truth: edges, corners, blobs, matches, homography, lines, template.
+    Eval(eval::EvalArgs),
+    /// Apply a vision filter (Gaussian, box, median, Sobel) to an image; writes a float EXR.
+    Filter(filter::FilterArgs),
 }
 
 /// Runs the CLI on the process arguments; returns the exit code (0 ok, 1 runtime failure,
@@ -65,6 +71,8 @@ pub fn main() -> i32 {
         Command::Generate(a) => generate::run(&a),
         Command::Verify(a) => verify::run(&a),
         Command::ExportMitsuba(a) => export_mitsuba::run(&a),
+        Command::Eval(a) => eval::run(&a),
+        Command::Filter(a) => filter::run(&a),
     };
     match result {
         Ok(()) => 0,

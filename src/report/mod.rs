@@ -1,4 +1,5 @@
 //! Reports: PNG plots of results people would rather look at than read.
 
 pub mod contact_sheet;
+pub mod overlay;
 pub mod plot;

@@ -1,0 +1,147 @@
+//! The camsim side of `bench/opencv_speed.py`: times each vision algorithm on one image and
+//! writes the median seconds per operation as JSON, for the script to set beside OpenCV's
+//! timings of the same operations on the same image, in one run.
+//!
+//! `cargo bench --bench vision_speed -- --image IMG.png --json OUT.json [--runs N]`
+//! (without --image it times a 640 x 480 synthetic texture). Threads: rayon's default (all
+//! cores), or `RAYON_NUM_THREADS`.
+
+use std::time::Instant;
+
+use camsim::vision::fit::Homography;
+use camsim::vision::gray::{Border, GrayImage};
+use camsim::vision::{canny, filter, harris, hough, matching, median, ransac, sift, template};
+
+/// Keeps a result alive so the optimiser cannot drop the work.
+fn keep<T>(value: T) {
+    std::hint::black_box(value);
+}
+
+fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
+    f(); // warm-up
+    let mut t: Vec<f64> = (0..runs)
+        .map(|_| {
+            let start = Instant::now();
+            f();
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(|a, b| a.total_cmp(b));
+    t[t.len() / 2]
+}
+
+fn synthetic(width: usize, height: usize) -> GrayImage {
+    // A smooth random texture: sums of sinusoids at incommensurate frequencies.
+    GrayImage::from_fn(width, height, |x, y| {
+        let (x, y) = (x as f32, y as f32);
+        let v = (0.031 * x + 0.017 * y).sin()
+            + (0.053 * x - 0.041 * y).sin() * 0.7
+            + (0.11 * x + 0.09 * y).sin() * 0.4
+            + ((0.007 * x * y).sin() * 0.3);
+        0.5 + 0.2 * v
+    })
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let value = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1).cloned())
+    };
+    let runs: usize = value("--runs").and_then(|v| v.parse().ok()).unwrap_or(10);
+    let image = match value("--image") {
+        Some(p) => GrayImage::load(std::path::Path::new(&p)).unwrap_or_else(|e| {
+            eprintln!("error: {e}");
+            std::process::exit(2)
+        }),
+        None => synthetic(640, 480),
+    };
+    // The second image of the matching ops: the same image shifted by 7 px and 3 px.
+    let shifted = GrayImage::from_fn(image.width, image.height, |x, y| {
+        image.get(x.saturating_sub(7), y.saturating_sub(3))
+    });
+    let b = Border::Reflect101;
+    let mut ops: Vec<(&str, f64)> = Vec::new();
+    ops.push((
+        "gaussian_sigma2",
+        median_seconds(runs, || keep(filter::gaussian_blur(&image, 2.0, b))),
+    ));
+    ops.push(("sobel_xy", median_seconds(runs, || keep(filter::sobel(&image, b)))));
+    for (name, r) in [("median5", 2usize), ("median15", 7)] {
+        let o = median::MedianOptions {
+            radius_px: r,
+            ..Default::default()
+        };
+        ops.push((name, median_seconds(runs, || keep(median::median_filter(&image, &o)))));
+    }
+    let co = canny::CannyOptions::default();
+    ops.push(("canny", median_seconds(runs, || keep(canny::canny(&image, &co)))));
+    let ho = harris::HarrisOptions::default();
+    ops.push((
+        "harris",
+        median_seconds(runs, || keep(harris::detect_corners(&image, &ho))),
+    ));
+    let so = sift::SiftOptions::default();
+    ops.push(("sift", median_seconds(runs, || keep(sift::sift(&image, &so)))));
+    let fa = sift::sift(&image, &so);
+    let fb = sift::sift(&shifted, &so);
+    let da: Vec<&[f32]> = fa.iter().map(|f| &f.descriptor[..]).collect();
+    let db: Vec<&[f32]> = fb.iter().map(|f| &f.descriptor[..]).collect();
+    let mo = matching::MatchOptions::default();
+    ops.push((
+        "match",
+        median_seconds(runs, || keep(matching::match_descriptors(&da, &db, &mo))),
+    ));
+    let pairs: Vec<ransac::PointMatch> = matching::match_descriptors(&da, &db, &mo)
+        .iter()
+        .map(|m| ransac::PointMatch {
+            src: (fa[m.query].keypoint.x as f64, fa[m.query].keypoint.y as f64),
+            dst: (fb[m.train].keypoint.x as f64, fb[m.train].keypoint.y as f64),
+        })
+        .collect();
+    let ro = ransac::RansacOptions::default();
+    ops.push((
+        "ransac_homography",
+        median_seconds(runs, || keep(ransac::ransac::<Homography>(&pairs, &ro))),
+    ));
+    let edges = canny::canny(&image, &co);
+    let hl = hough::HoughOptions::default();
+    ops.push((
+        "hough_lines",
+        median_seconds(runs, || keep(hough::hough_lines(&edges, &hl))),
+    ));
+    let (tx, ty) = (image.width / 2 - 15, image.height / 2 - 15);
+    let patch = GrayImage::from_fn(31, 31, |x, y| image.get(tx + x, ty + y));
+    let zncc = template::MatchMethod::ZeroMeanNormalisedCorrelation;
+    ops.push((
+        "template",
+        median_seconds(runs, || keep(template::match_template(&shifted, &patch, zncc))),
+    ));
+    let to = template::TemplateMatchOptions::default();
+    ops.push((
+        "template_pyramid",
+        median_seconds(runs, || keep(template::best_match(&shifted, &patch, &to))),
+    ));
+
+    let json = format!(
+        "{{\"image\": [{}, {}], \"threads\": {}, \"runs\": {runs}, \"ops\": {{{}}}}}",
+        image.width,
+        image.height,
+        rayon::current_num_threads(),
+        ops.iter()
+            .map(|(k, v)| format!("\"{k}\": {v:.6e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for (k, v) in &ops {
+        println!("{k:>20}: {:9.3} ms", v * 1e3);
+    }
+    if let Some(path) = value("--json") {
+        std::fs::write(&path, &json).unwrap_or_else(|e| {
+            eprintln!("error: {path}: {e}");
+            std::process::exit(1)
+        });
+        println!("wrote {path}");
+    }
+}

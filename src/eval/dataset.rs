@@ -1,0 +1,310 @@
+//! The dataset side of an evaluation: finding the frames below a folder, pairing consecutive
+//! frames of a sequence, and loading what the metrics compare against (the grey image, the
+//! boundary maps, the motion field, the instance mask and the per-object labels).
+//!
+//! A frame is any folder named `frame_NNNNNN` that holds `image.png`, `truth.exr` and
+//! `labels.json` (what `camsim render` and `camsim generate` write, see
+//! `docs/ground-truth.md`). Its key is its path relative to the dataset root, with `/`.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::image::layers::read_layers_exr;
+use crate::truth::labels::ObjectTruth;
+use crate::vision::gray::GrayImage;
+
+/// One frame of a dataset.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalFrame {
+    /// Path relative to the dataset root, `/`-separated (`sequence_000001/frame_000003`).
+    pub key: String,
+    /// The frame's folder.
+    pub dir: PathBuf,
+}
+
+/// The frames below a root folder, sorted by key.
+#[derive(Clone, Debug)]
+pub struct EvalDataset {
+    /// The folder given on the command line.
+    pub root: PathBuf,
+    /// Every frame, sorted by key.
+    pub frames: Vec<EvalFrame>,
+}
+
+impl EvalDataset {
+    /// Finds the frames below `root`. Errors when `root` is not a folder or holds no frame.
+    pub fn open(root: &Path) -> Result<Self> {
+        if !root.is_dir() {
+            return Err(Error::Usage(format!(
+                "{}: not a folder (expected a dataset written by camsim render or camsim generate)",
+                root.display()
+            )));
+        }
+        let mut frames = Vec::new();
+        collect_frames(root, root, &mut frames, 0)?;
+        frames.sort_by(|a, b| a.key.cmp(&b.key));
+        if frames.is_empty() {
+            return Err(Error::Usage(format!(
+                "{}: no frame found (a frame is a folder frame_NNNNNN with image.png, truth.exr \
+                 and labels.json; render one with `camsim render SCENE --out DIR`)",
+                root.display()
+            )));
+        }
+        Ok(Self {
+            root: root.to_path_buf(),
+            frames,
+        })
+    }
+
+    /// Index pairs `(k, k + 1)` of consecutive frames in the same folder, in key order.
+    pub fn pairs(&self) -> Vec<(usize, usize)> {
+        (1..self.frames.len())
+            .filter(|&i| self.frames[i - 1].dir.parent() == self.frames[i].dir.parent())
+            .map(|i| (i - 1, i))
+            .collect()
+    }
+}
+
+fn collect_frames(root: &Path, dir: &Path, out: &mut Vec<EvalFrame>, depth: usize) -> Result<()> {
+    if depth > 8 {
+        return Ok(());
+    }
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    let mut subdirs: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.is_dir())
+        .collect();
+    subdirs.sort();
+    for sub in subdirs {
+        let name = sub.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let is_frame = name.starts_with("frame_")
+            && ["image.png", "truth.exr", "labels.json"]
+                .iter()
+                .all(|f| sub.join(f).is_file());
+        if is_frame {
+            let rel = sub.strip_prefix(root).unwrap_or(&sub);
+            let key = rel
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                .collect::<Vec<_>>()
+                .join("/");
+            out.push(EvalFrame { key, dir: sub });
+        } else if name != "eval" {
+            collect_frames(root, &sub, out, depth + 1)?;
+        }
+    }
+    Ok(())
+}
+
+/// The boundary truth of one frame, one flag per pixel per cause (`truth.exr`'s
+/// `boundary.*` layers).
+#[derive(Clone, Debug, Default)]
+pub struct BoundaryTruth {
+    /// The union of every cause.
+    pub any: Vec<bool>,
+    /// Occlusion contours (depth jumps).
+    pub depth: Vec<bool>,
+    /// Creases within an object.
+    pub normal: Vec<bool>,
+    /// Object contours.
+    pub instance: Vec<bool>,
+    /// Texture and material edges.
+    pub albedo: Vec<bool>,
+}
+
+/// What the metrics compare a frame's predictions against.
+#[derive(Clone, Debug)]
+pub struct FrameData {
+    /// Width, pixels.
+    pub width: usize,
+    /// Height, pixels.
+    pub height: usize,
+    /// The developed image as grey ([`GrayImage::from_rgb8`]: OpenCV's grey).
+    pub gray: GrayImage,
+    /// The developed image, 8-bit RGB, for overlays.
+    pub rgb: Vec<u8>,
+    /// Boundary maps.
+    pub boundary: BoundaryTruth,
+    /// Instance id per pixel, 0 = background.
+    pub instance_id: Vec<u32>,
+    /// Forward motion field to the next frame, pixels (`flow_fwd.U`, `flow_fwd.V`).
+    pub flow_fwd: (Vec<f32>, Vec<f32>),
+    /// Forward occlusion flags (0 = visible in the next frame).
+    pub occlusion_fwd: Vec<u32>,
+    /// Backward motion field to the previous frame, pixels (`flow_bwd.U`, `flow_bwd.V`).
+    pub flow_bwd: (Vec<f32>, Vec<f32>),
+    /// Backward occlusion flags (0 = visible in the previous frame).
+    pub occlusion_bwd: Vec<u32>,
+    /// Albedo luminance per pixel (`0.2126 R + 0.7152 G + 0.0722 B` of `albedo.*`).
+    pub albedo_luminance: Vec<f32>,
+    /// Per-object labels (`labels.json`).
+    pub objects: Vec<ObjectTruth>,
+}
+
+#[derive(serde::Deserialize)]
+struct LabelsFile {
+    objects: Vec<ObjectTruth>,
+}
+
+impl FrameData {
+    /// Loads `image.png`, `truth.exr` and `labels.json` of `frame`.
+    pub fn load(frame: &EvalFrame) -> Result<Self> {
+        let image_path = frame.dir.join("image.png");
+        let bytes = std::fs::read(&image_path).map_err(|e| Error::io(&image_path, e))?;
+        let decoded = image::load_from_memory(&bytes)
+            .map_err(|e| Error::Runtime(format!("{}: cannot decode: {e}", image_path.display())))?
+            .to_rgb8();
+        let (width, height) = (decoded.width() as usize, decoded.height() as usize);
+        let rgb = decoded.into_raw();
+        let gray = GrayImage::from_rgb8(width, height, &rgb);
+
+        let truth_path = frame.dir.join("truth.exr");
+        let layers = read_layers_exr(&truth_path)?;
+        if (layers.width as usize, layers.height as usize) != (width, height) {
+            return Err(Error::Runtime(format!(
+                "{}: {}x{} but image.png is {width}x{height}",
+                truth_path.display(),
+                layers.width,
+                layers.height
+            )));
+        }
+        let u32_plane = |name: &str| -> Result<Vec<u32>> {
+            layers
+                .u32(name)
+                .map(|p| p.to_vec())
+                .ok_or_else(|| Error::Runtime(format!("{}: no u32 channel `{name}`", truth_path.display())))
+        };
+        let f32_plane = |name: &str| -> Result<Vec<f32>> {
+            layers
+                .f32(name)
+                .map(|p| p.to_vec())
+                .ok_or_else(|| Error::Runtime(format!("{}: no f32 channel `{name}`", truth_path.display())))
+        };
+        let flag = |name: &str| -> Result<Vec<bool>> { Ok(u32_plane(name)?.into_iter().map(|v| v != 0).collect()) };
+        let boundary = BoundaryTruth {
+            any: flag("boundary.any")?,
+            depth: flag("boundary.depth")?,
+            normal: flag("boundary.normal")?,
+            instance: flag("boundary.instance")?,
+            albedo: flag("boundary.albedo")?,
+        };
+        let labels_path = frame.dir.join("labels.json");
+        let text = std::fs::read_to_string(&labels_path).map_err(|e| Error::io(&labels_path, e))?;
+        let labels: LabelsFile = serde_json::from_str(&text).map_err(|e| Error::Input {
+            file: labels_path.clone(),
+            line: e.line(),
+            column: e.column(),
+            message: format!("not a camsim labels.json: {e}"),
+        })?;
+        let (ar, ag, ab) = (f32_plane("albedo.R")?, f32_plane("albedo.G")?, f32_plane("albedo.B")?);
+        let albedo_luminance = ar
+            .iter()
+            .zip(&ag)
+            .zip(&ab)
+            .map(|((r, g), b)| 0.2126 * r + 0.7152 * g + 0.0722 * b)
+            .collect();
+        Ok(Self {
+            width,
+            height,
+            albedo_luminance,
+            gray,
+            rgb,
+            boundary,
+            instance_id: u32_plane("instance_id")?,
+            flow_fwd: (f32_plane("flow_fwd.U")?, f32_plane("flow_fwd.V")?),
+            occlusion_fwd: u32_plane("occlusion_fwd")?,
+            flow_bwd: (f32_plane("flow_bwd.U")?, f32_plane("flow_bwd.V")?),
+            occlusion_bwd: u32_plane("occlusion_bwd")?,
+            objects: labels.objects,
+        })
+    }
+
+    /// Where the surface point seen at the continuous position `(x, y)` is in the next frame,
+    /// through the truth motion field; `None` where it is hidden or out of view there, outside
+    /// this image, or behind the camera. The flow is interpolated bilinearly between the four
+    /// surrounding pixel centres when they all see the same instance and are all visible in
+    /// the next frame, else taken from the nearest pixel.
+    pub fn forward_map(&self, x: f32, y: f32) -> Option<(f32, f32)> {
+        self.map_through(&self.flow_fwd, &self.occlusion_fwd, x, y)
+    }
+
+    /// The same as [`FrameData::forward_map`] towards the previous frame.
+    pub fn backward_map(&self, x: f32, y: f32) -> Option<(f32, f32)> {
+        self.map_through(&self.flow_bwd, &self.occlusion_bwd, x, y)
+    }
+
+    fn map_through(&self, flow: &(Vec<f32>, Vec<f32>), occlusion: &[u32], x: f32, y: f32) -> Option<(f32, f32)> {
+        let (w, h) = (self.width, self.height);
+        if !self.in_image(x, y) {
+            return None;
+        }
+        let nearest = (y.round() as usize).min(h - 1) * w + (x.round() as usize).min(w - 1);
+        if occlusion[nearest] != 0 {
+            return None;
+        }
+        let (fu, fv) = (&flow.0, &flow.1);
+        let x0 = x.floor().clamp(0.0, (w - 1) as f32) as usize;
+        let y0 = y.floor().clamp(0.0, (h - 1) as f32) as usize;
+        let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
+        let corners = [y0 * w + x0, y0 * w + x1, y1 * w + x0, y1 * w + x1];
+        let id = self.instance_id[nearest];
+        let smooth = corners
+            .iter()
+            .all(|&i| self.instance_id[i] == id && occlusion[i] == 0 && fu[i].is_finite());
+        let (du, dv) = if smooth {
+            let (ax, ay) = ((x - x0 as f32).clamp(0.0, 1.0), (y - y0 as f32).clamp(0.0, 1.0));
+            let lerp = |f: &[f32]| {
+                let top = f[corners[0]] * (1.0 - ax) + f[corners[1]] * ax;
+                let bottom = f[corners[2]] * (1.0 - ax) + f[corners[3]] * ax;
+                top * (1.0 - ay) + bottom * ay
+            };
+            (lerp(fu), lerp(fv))
+        } else {
+            (fu[nearest], fv[nearest])
+        };
+        (du.is_finite() && dv.is_finite()).then_some((x + du, y + dv))
+    }
+
+    /// Pixels where a detection cannot be called right or wrong by this truth: the surfaces
+    /// of textured instances (whose albedo luminance spans more than 0.05 over their visible
+    /// pixels), whose texture features the mesh truth does not list. Detections there are left
+    /// out of precision unless they match a truth item (a "don't care" region, as KITTI's
+    /// `DontCare`).
+    pub fn textured_mask(&self) -> Vec<bool> {
+        let max_id = self.instance_id.iter().copied().max().unwrap_or(0) as usize;
+        let mut range = vec![(f32::INFINITY, f32::NEG_INFINITY); max_id + 1];
+        for (&id, &a) in self.instance_id.iter().zip(&self.albedo_luminance) {
+            if a.is_finite() {
+                let r = &mut range[id as usize];
+                *r = (r.0.min(a), r.1.max(a));
+            }
+        }
+        let textured: Vec<bool> = range.iter().map(|(lo, hi)| hi - lo > 0.05).collect();
+        self.instance_id
+            .iter()
+            .map(|&id| id != 0 && textured[id as usize])
+            .collect()
+    }
+
+    /// True when the pixel nearest to `(x, y)` is in `mask` (false outside the image).
+    pub fn at(&self, mask: &[bool], x: f32, y: f32) -> bool {
+        self.in_image(x, y)
+            && mask[(y.round() as usize).min(self.height - 1) * self.width + (x.round() as usize).min(self.width - 1)]
+    }
+
+    /// Every visible keypoint of every object, pixels.
+    pub fn visible_keypoints(&self) -> Vec<(f32, f32)> {
+        self.objects
+            .iter()
+            .flat_map(|o| o.keypoints.iter())
+            .filter(|k| k.visible)
+            .filter_map(|k| k.pixel.map(|[u, v]| (u, v)))
+            .collect()
+    }
+
+    /// True when `(x, y)` lies inside the image `[-0.5, W - 0.5) x [-0.5, H - 0.5)`.
+    pub fn in_image(&self, x: f32, y: f32) -> bool {
+        x >= -0.5 && y >= -0.5 && x < self.width as f32 - 0.5 && y < self.height as f32 - 0.5
+    }
+}

@@ -1,0 +1,171 @@
+//! `camsim eval lines`: infinite lines against the visible straight edges of the truth.
+//!
+//! The truth lines are the supporting lines of the visible line segments of `labels.json`
+//! (the meshes' feature edges, clipped by occlusion) that are at least 20 px long, collinear
+//! segments merged into one line. A predicted line `x cos(theta) + y sin(theta) = rho` matches
+//! a truth line one-to-one with `|dtheta| <= 1 deg` and `|drho| <= 2 px`: precision, recall,
+//! F and the mean errors of the matches. camsim's detector is its Canny edges voting in its
+//! Hough transform (1 px, 1 deg bins, each peak refined by a total-least-squares fit to the edge points that
+//! voted for it), with the vote threshold scaled with the image diagonal
+//! (30 votes at 320 x 240: the shortest scored segments are 20 px), as `scripts/opencv_baseline.py` does for OpenCV's.
+
+use std::path::Path;
+
+use serde_json::json;
+
+use super::dataset::{EvalDataset, FrameData};
+use super::predictions::{LinesFile, read_json};
+use super::report::{Headline, TaskReport, fmt3};
+use super::{EvalOptions, progress, source};
+use crate::error::Result;
+use crate::metrics::lines::{LineMatchOptions, PolarLine, evaluate_lines};
+use crate::metrics::pr::PrCounts;
+use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay, TRUTH};
+use crate::vision::canny::{CannyOptions, canny};
+use crate::vision::hough::{HoughOptions, PeakRefinement, hough_lines};
+
+/// Truth segments shorter than this are left out, pixels.
+pub const MIN_SEGMENT_PX: f64 = 20.0;
+
+/// Hough vote threshold at 320 x 240, scaled with the image diagonal.
+pub const VOTES_AT_320X240: f32 = 30.0;
+
+/// camsim's lines of a frame.
+pub fn camsim_lines(data: &FrameData) -> Vec<PolarLine> {
+    let edges = canny(&data.gray, &CannyOptions::default());
+    let diagonal = (data.width as f32).hypot(data.height as f32);
+    let options = HoughOptions {
+        vote_threshold: VOTES_AT_320X240 * diagonal / 400.0,
+        refinement: PeakRefinement::LeastSquares,
+        ..Default::default()
+    };
+    hough_lines(&edges, &options)
+        .into_iter()
+        .map(|l| PolarLine {
+            rho_px: l.rho_px as f64,
+            theta_rad: l.theta_rad as f64,
+        })
+        .collect()
+}
+
+/// The truth segments of a frame, `[x1, y1, x2, y2]`, at least [`MIN_SEGMENT_PX`] long.
+pub fn truth_segments(data: &FrameData) -> Vec<[f64; 4]> {
+    data.objects
+        .iter()
+        .flat_map(|o| o.lines.iter())
+        .map(|[[x1, y1], [x2, y2]]| [*x1 as f64, *y1 as f64, *x2 as f64, *y2 as f64])
+        .filter(|s| (s[2] - s[0]).hypot(s[3] - s[1]) >= MIN_SEGMENT_PX)
+        .collect()
+}
+
+/// Scores lines over `dataset`.
+pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Result<TaskReport> {
+    let match_options = LineMatchOptions::default();
+    let bar = progress(dataset.frames.len(), "eval lines", options.quiet);
+    let mut counts = PrCounts::default();
+    let (mut dtheta_sum, mut drho_sum, mut pairs) = (0.0, 0.0, 0usize);
+    let mut files = Vec::new();
+    let mut notes = Vec::new();
+    let mut missing = 0;
+    for (fi, frame) in dataset.frames.iter().enumerate() {
+        let data = FrameData::load(frame)?;
+        let predicted = match &options.predictions {
+            None => camsim_lines(&data),
+            Some(pred) => {
+                let file: Option<LinesFile> = read_json(&pred.join(&frame.key).join("lines.json"), "a lines file")?;
+                if file.is_none() {
+                    missing += 1;
+                }
+                file.map(|f| {
+                    f.lines
+                        .iter()
+                        .map(|l| PolarLine {
+                            rho_px: l.rho_px,
+                            theta_rad: l.theta_rad,
+                        })
+                        .collect()
+                })
+                .unwrap_or_default()
+            }
+        };
+        let segments = truth_segments(&data);
+        let score = evaluate_lines(&predicted, &segments, &match_options);
+        counts.add(&score.counts);
+        dtheta_sum += score.mean_dtheta_deg * score.counts.matched_pred as f64;
+        drho_sum += score.mean_drho_px * score.counts.matched_pred as f64;
+        pairs += score.counts.matched_pred;
+        if fi < options.overlays {
+            let mut o = Overlay::from_rgb(data.width, data.height, &data.rgb);
+            let hit_pred: Vec<bool> = (0..predicted.len())
+                .map(|i| score.pairs.iter().any(|p| p.0 == i))
+                .collect();
+            let hit_truth: Vec<bool> = (0..score.truth_lines.len())
+                .map(|t| score.pairs.iter().any(|p| p.1 == t))
+                .collect();
+            for (l, hit) in predicted.iter().zip(&hit_pred) {
+                o.hough_line(
+                    l.rho_px as f32,
+                    l.theta_rad as f32,
+                    if *hit { HIT } else { FALSE_ALARM },
+                );
+            }
+            for (t, found) in score.truth_lines.iter().zip(&hit_truth) {
+                for &si in &t.segments {
+                    let s = segments[si];
+                    o.line(
+                        (s[0] as f32, s[1] as f32),
+                        (s[2] as f32, s[3] as f32),
+                        if *found { TRUTH } else { MISS },
+                    );
+                }
+            }
+            let file = format!("overlay_{}.png", frame.key.replace('/', "_"));
+            o.save(&out.join(&file))?;
+            files.push(file);
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if missing > 0 {
+        notes.push(format!("{missing} frame(s) had no lines.json: scored as no lines"));
+    }
+    let s = counts.score();
+    let mean = |sum: f64| if pairs > 0 { sum / pairs as f64 } else { f64::NAN };
+    let table = vec![
+        (
+            "precision / recall / F".to_string(),
+            format!("{} / {} / {}", fmt3(s.precision), fmt3(s.recall), fmt3(s.f)),
+        ),
+        (
+            "truth lines / predicted lines / matched".into(),
+            format!("{} / {} / {}", counts.truth, counts.pred, counts.matched_pred),
+        ),
+        (
+            "mean |dtheta| (deg) / mean |drho| (px) of matches".into(),
+            format!("{} / {}", fmt3(mean(dtheta_sum)), fmt3(mean(drho_sum))),
+        ),
+    ];
+    let metrics = json!({
+        "precision": s.precision, "recall": s.recall, "f": s.f,
+        "truth_lines": counts.truth, "predicted_lines": counts.pred, "matched": counts.matched_pred,
+        "mean_dtheta_deg": mean(dtheta_sum), "mean_drho_px": mean(drho_sum),
+        "max_dtheta_deg": match_options.max_dtheta_deg, "max_drho_px": match_options.max_drho_px,
+        "min_segment_px": MIN_SEGMENT_PX,
+    });
+    Ok(TaskReport {
+        task: String::new(),
+        source: source(options, "canny + hough"),
+        dataset: String::new(),
+        frames: dataset.frames.len(),
+        pairs: 0,
+        headline: Headline {
+            name: "f".into(),
+            value: s.f,
+            count: counts.truth.max(counts.pred),
+        },
+        metrics,
+        table,
+        files,
+        notes,
+    })
+}

@@ -1,0 +1,237 @@
+//! Readers of the prediction formats of `docs/evaluation.md`, so another tool's detections
+//! can be scored like camsim's own. Every parse error names the file, the line and what was
+//! expected (exit code 2); a missing file is "no prediction" (`Ok(None)`).
+
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+
+use crate::error::{Error, Result};
+use crate::vision::gray::GrayImage;
+
+fn input_error(path: &Path, line: usize, message: String) -> Error {
+    Error::Input {
+        file: path.to_path_buf(),
+        line,
+        column: 1,
+        message,
+    }
+}
+
+/// Reads a CSV of numbers with a header line. `required` columns must be in the header (in
+/// any order); `optional` ones may be. Returns, per data line, the values of `required` then
+/// `optional` (NaN for a missing optional column). Blank lines and lines starting with `#`
+/// are skipped.
+pub fn read_csv_columns(path: &Path, required: &[&str], optional: &[&str]) -> Result<Option<Vec<Vec<f64>>>> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(Error::io(path, e)),
+    };
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let Some((header_no, header)) = lines.next() else {
+        return Ok(Some(Vec::new()));
+    };
+    let names: Vec<&str> = header.split(',').map(|s| s.trim()).collect();
+    let mut index = Vec::new();
+    for r in required {
+        let Some(i) = names.iter().position(|n| n == r) else {
+            return Err(input_error(
+                path,
+                header_no + 1,
+                format!(
+                    "the header `{header}` has no column `{r}` (expected a header with {})",
+                    required.join(",")
+                ),
+            ));
+        };
+        index.push(Some(i));
+    }
+    index.extend(optional.iter().map(|o| names.iter().position(|n| n == o)));
+    let mut rows = Vec::new();
+    for (no, line) in lines {
+        let fields: Vec<&str> = line.split(',').map(|s| s.trim()).collect();
+        let mut row = Vec::with_capacity(index.len());
+        for (k, i) in index.iter().enumerate() {
+            let name = if k < required.len() {
+                required[k]
+            } else {
+                optional[k - required.len()]
+            };
+            let value = match i {
+                None => f64::NAN,
+                Some(i) => {
+                    let field = fields.get(*i).ok_or_else(|| {
+                        input_error(
+                            path,
+                            no + 1,
+                            format!("missing column `{name}` (the line has {} fields)", fields.len()),
+                        )
+                    })?;
+                    let v: f64 = field.parse().map_err(|_| {
+                        input_error(
+                            path,
+                            no + 1,
+                            format!("column `{name}`: expected a number, found `{field}`"),
+                        )
+                    })?;
+                    if !v.is_finite() {
+                        return Err(input_error(
+                            path,
+                            no + 1,
+                            format!("column `{name}`: expected a finite number, found `{field}`"),
+                        ));
+                    }
+                    v
+                }
+            };
+            row.push(value);
+        }
+        rows.push(row);
+    }
+    Ok(Some(rows))
+}
+
+/// Reads a JSON file into `T`; `Ok(None)` when it does not exist.
+pub fn read_json<T: DeserializeOwned>(path: &Path, what: &str) -> Result<Option<T>> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(Error::io(path, e)),
+    };
+    serde_json::from_str(&text).map(Some).map_err(|e| Error::Input {
+        file: path.to_path_buf(),
+        line: e.line(),
+        column: e.column(),
+        message: format!("expected {what}: {e}"),
+    })
+}
+
+/// Reads an edge-strength PNG (8- or 16-bit grey) as values in `[0, 1]` (level / max level);
+/// `Ok(None)` when it does not exist. Errors when its size is not `width x height`.
+pub fn read_edge_png(path: &Path, width: usize, height: usize) -> Result<Option<GrayImage>> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let map = GrayImage::load(path)?;
+    if (map.width, map.height) != (width, height) {
+        return Err(input_error(
+            path,
+            0,
+            format!(
+                "the edge map is {}x{}, expected the frame's {width}x{height}",
+                map.width, map.height
+            ),
+        ));
+    }
+    Ok(Some(map))
+}
+
+/// `homography.json`: per planar object, `H` from this frame's pixels to the next frame's.
+#[derive(Clone, Debug, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct HomographyFile {
+    /// One entry per object.
+    pub homographies: Vec<HomographyEntry>,
+}
+
+/// One estimated homography.
+#[derive(Clone, Debug, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct HomographyEntry {
+    /// The object's instance id.
+    pub instance_id: u32,
+    /// Row-major 3x3, any scale.
+    #[serde(rename = "H")]
+    pub h: [[f64; 3]; 3],
+}
+
+/// `lines.json`: infinite lines `x cos(theta) + y sin(theta) = rho`.
+#[derive(Clone, Debug, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinesFile {
+    /// The lines, strongest first (order is not used).
+    pub lines: Vec<LineEntry>,
+}
+
+/// One line in Hough normal form.
+#[derive(Clone, Copy, Debug, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LineEntry {
+    /// Signed distance from pixel (0, 0), pixels.
+    pub rho_px: f64,
+    /// Angle of the normal from +x towards +y, radians.
+    pub theta_rad: f64,
+}
+
+/// `template.json`: where each query of this frame was found in the next.
+#[derive(Clone, Debug, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TemplateFile {
+    /// One entry per answered query.
+    pub matches: Vec<TemplateEntry>,
+}
+
+/// One template match.
+#[derive(Clone, Copy, Debug, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TemplateEntry {
+    /// The query's index in `queries.json`.
+    pub query: usize,
+    /// Found centre, pixels.
+    pub x: f64,
+    /// Found centre, pixels.
+    pub y: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_reader_names_the_line_and_column_of_a_bad_value() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("corners.csv");
+        std::fs::write(&path, "y,x,score\n1,2,0.5\n\n3,4,1\n5,abc,1\n").unwrap();
+        let err = read_csv_columns(&path, &["x", "y"], &["score"])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("corners.csv") && err.contains(":5") && err.contains("`x`") && err.contains("abc"),
+            "{err}"
+        );
+        // A short line is an error too (the header promises a score).
+        std::fs::write(&path, "y,x,score\n3,4\n").unwrap();
+        assert!(
+            read_csv_columns(&path, &["x", "y"], &["score"])
+                .unwrap_err()
+                .to_string()
+                .contains(":2")
+        );
+        // Columns in any order; an optional column may be left out of the header.
+        std::fs::write(&path, "y,x\n1,2\n3,4\n").unwrap();
+        let rows = read_csv_columns(&path, &["x", "y"], &["score"]).unwrap().unwrap();
+        assert_eq!(rows[0][..2], [2.0, 1.0]);
+        assert!(rows[1][2].is_nan());
+        std::fs::write(&path, "u,v\n1,2\n").unwrap();
+        let err = read_csv_columns(&path, &["x", "y"], &[]).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        assert!(
+            read_csv_columns(&dir.path().join("none.csv"), &["x"], &[])
+                .unwrap()
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn json_reader_rejects_unknown_keys_with_a_position() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("lines.json");
+        std::fs::write(&path, "{\"lines\": [\n {\"rho\": 1.0, \"theta_rad\": 0.0}]}").unwrap();
+        let err = read_json::<LinesFile>(&path, "a lines file").unwrap_err().to_string();
+        assert!(err.contains("lines.json:2") && err.contains("rho"), "{err}");
+    }
+}

@@ -1,0 +1,226 @@
+//! `camsim eval template`: template matching between consecutive frames.
+//!
+//! The queries: for each pair `(k, k + 1)`, the `31 x 31` patch of frame `k` centred on each
+//! object keypoint visible in frame `k` (rounded to its pixel centre) whose surface point is
+//! visible in frame `k + 1`, the patch wholly inside frame `k` and its truth position at
+//! least half a patch inside frame `k + 1`. The truth is that pixel's forward motion
+//! (`flow_fwd`, exact for the pixel centre). They are written to `queries.json` for other
+//! tools. The score: the hit rate within 1 px and the localisation error. camsim's matcher is
+//! zero-mean normalised cross-correlation (OpenCV's `TM_CCOEFF_NORMED`), coarse to fine over
+//! a Gaussian pyramid, with a parabolic sub-pixel peak.
+
+use std::path::Path;
+
+use serde::Serialize;
+use serde_json::json;
+
+use super::dataset::{EvalDataset, FrameData};
+use super::predictions::{TemplateFile, read_json};
+use super::report::{Headline, TaskReport, fmt3};
+use super::{EvalOptions, progress, source};
+use crate::error::{Error, Result};
+use crate::image::io::write_atomic;
+use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay};
+use crate::report::plot::{Scale, Series, plot_png};
+use crate::vision::gray::GrayImage;
+use crate::vision::template::{TemplateMatchOptions, best_match};
+
+/// Side of the query patches, pixels.
+pub const PATCH_PX: usize = 31;
+
+/// Hits are within this distance of the truth, pixels.
+pub const HIT_RADIUS_PX: f64 = 1.0;
+
+/// One query of `queries.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Query {
+    /// Index within its frame's queries (what `template.json` answers by).
+    pub query: usize,
+    /// Frame key of the patch.
+    pub frame: String,
+    /// Frame key to search.
+    pub next: String,
+    /// Patch centre, pixels (integer).
+    pub x: i64,
+    /// Patch centre, pixels (integer).
+    pub y: i64,
+    /// Patch side, pixels.
+    pub size: usize,
+    /// Truth position in `next`, pixels (not written: the file is what a tool is given).
+    #[serde(skip)]
+    pub truth_x: f64,
+    /// Truth position in `next`, pixels (not written).
+    #[serde(skip)]
+    pub truth_y: f64,
+}
+
+/// The queries of the pair `(a, b)`.
+pub fn queries(a: &FrameData, b: &FrameData, key_a: &str, key_b: &str) -> Vec<Query> {
+    let half = (PATCH_PX / 2) as i64;
+    let mut out: Vec<Query> = Vec::new();
+    for (u, v) in a.visible_keypoints() {
+        let (x, y) = (u.round() as i64, v.round() as i64);
+        let inside_a = x - half >= 0 && y - half >= 0 && x + half < a.width as i64 && y + half < a.height as i64;
+        if !inside_a || out.iter().any(|q| q.x == x && q.y == y) {
+            continue;
+        }
+        let Some((tx, ty)) = a.forward_map(x as f32, y as f32) else {
+            continue;
+        };
+        let margin = half as f32;
+        if tx < margin || ty < margin || tx > b.width as f32 - 1.0 - margin || ty > b.height as f32 - 1.0 - margin {
+            continue;
+        }
+        out.push(Query {
+            query: out.len(),
+            frame: key_a.to_string(),
+            next: key_b.to_string(),
+            x,
+            y,
+            size: PATCH_PX,
+            truth_x: tx as f64,
+            truth_y: ty as f64,
+        });
+    }
+    out
+}
+
+fn patch(image: &GrayImage, x: i64, y: i64) -> GrayImage {
+    let half = (PATCH_PX / 2) as i64;
+    GrayImage::from_fn(PATCH_PX, PATCH_PX, |i, j| {
+        image.get((x - half + i as i64) as usize, (y - half + j as i64) as usize)
+    })
+}
+
+/// Scores template matching over the pairs of `dataset`; writes `queries.json` to `out`.
+pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Result<TaskReport> {
+    let pairs = dataset.pairs();
+    let bar = progress(pairs.len(), "eval template", options.quiet);
+    let match_options = TemplateMatchOptions::default();
+    let mut all_queries = Vec::new();
+    let mut errors: Vec<f64> = Vec::new();
+    let (mut hits, mut answered, mut missing) = (0usize, 0usize, 0usize);
+    let mut files = Vec::new();
+    let mut notes = Vec::new();
+    for (pi, &(a, b)) in pairs.iter().enumerate() {
+        let (fa, fb) = (&dataset.frames[a], &dataset.frames[b]);
+        let da = FrameData::load(fa)?;
+        let db = FrameData::load(fb)?;
+        let qs = queries(&da, &db, &fa.key, &fb.key);
+        let found: Vec<Option<(f64, f64)>> = match &options.predictions {
+            None => qs
+                .iter()
+                .map(|q| {
+                    best_match(&db.gray, &patch(&da.gray, q.x, q.y), &match_options)
+                        .map(|m| (m.x_px as f64, m.y_px as f64))
+                })
+                .collect(),
+            Some(pred) => {
+                let file: Option<TemplateFile> =
+                    read_json(&pred.join(&fa.key).join("template.json"), "a template file")?;
+                if file.is_none() && !qs.is_empty() {
+                    missing += 1;
+                }
+                let entries = file.map(|f| f.matches).unwrap_or_default();
+                qs.iter()
+                    .map(|q| entries.iter().find(|e| e.query == q.query).map(|e| (e.x, e.y)))
+                    .collect()
+            }
+        };
+        let mut overlay = (pi < options.overlays).then(|| Overlay::from_rgb(db.width, db.height, &db.rgb));
+        for (q, f) in qs.iter().zip(&found) {
+            let error = f.map(|(x, y)| (x - q.truth_x).hypot(y - q.truth_y));
+            if let Some(e) = error {
+                answered += 1;
+                errors.push(e);
+                if e <= HIT_RADIUS_PX {
+                    hits += 1;
+                }
+            }
+            if let Some(o) = overlay.as_mut() {
+                let t = (q.truth_x as f32, q.truth_y as f32);
+                let hit = error.is_some_and(|e| e <= HIT_RADIUS_PX);
+                o.circle(t, 3.0, if hit { HIT } else { MISS });
+                if let Some((x, y)) = f {
+                    o.cross((*x as f32, *y as f32), 3.0, if hit { HIT } else { FALSE_ALARM });
+                }
+            }
+        }
+        if let Some(o) = overlay {
+            let file = format!("overlay_{}.png", fa.key.replace('/', "_"));
+            o.save(&out.join(&file))?;
+            files.push(file);
+        }
+        all_queries.extend(qs);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let text = serde_json::to_string_pretty(&json!({"patch_px": PATCH_PX, "queries": all_queries}))
+        .map_err(|e| Error::Runtime(format!("queries.json: {e}")))?;
+    write_atomic(&out.join("queries.json"), text.as_bytes())?;
+    files.push("queries.json".into());
+    if missing > 0 {
+        notes.push(format!(
+            "{missing} pair(s) with queries had no template.json: scored as misses"
+        ));
+    }
+    let n = all_queries.len();
+    let hit_rate = if n > 0 { hits as f64 / n as f64 } else { 0.0 };
+    errors.sort_by(|a, b| a.total_cmp(b));
+    let median = errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN);
+    let within: Vec<f64> = errors.iter().copied().filter(|&e| e <= HIT_RADIUS_PX).collect();
+    let mean_hit = if within.is_empty() {
+        f64::NAN
+    } else {
+        within.iter().sum::<f64>() / within.len() as f64
+    };
+    if !errors.is_empty() {
+        let cdf: Vec<(f64, f64)> = errors
+            .iter()
+            .enumerate()
+            .map(|(i, &e)| (e.max(1e-3), (i + 1) as f64 / n as f64))
+            .collect();
+        plot_png(
+            &out.join("error_cdf.png"),
+            "Template matching: cumulative error",
+            "error (px)",
+            "fraction of queries",
+            &[Series {
+                name: "queries".into(),
+                points: cdf,
+                color: (30, 90, 200),
+                line: true,
+            }],
+            Scale::Log,
+            Scale::Linear,
+            (640, 400),
+        )?;
+        files.push("error_cdf.png".into());
+    }
+    let table = vec![
+        (format!("hit rate within {HIT_RADIUS_PX} px"), fmt3(hit_rate)),
+        ("queries / answered".to_string(), format!("{n} / {answered}")),
+        (
+            "median error (px) / mean error of hits (px)".into(),
+            format!("{} / {}", fmt3(median), fmt3(mean_hit)),
+        ),
+    ];
+    let metrics = json!({"hit_radius_px": HIT_RADIUS_PX, "hit_rate": hit_rate, "queries": n, "answered": answered,
+                         "hits": hits, "median_error_px": median, "mean_error_of_hits_px": mean_hit, "patch_px": PATCH_PX});
+    Ok(TaskReport {
+        task: String::new(),
+        source: source(options, "zncc over a pyramid"),
+        dataset: String::new(),
+        frames: dataset.frames.len(),
+        pairs: pairs.len(),
+        headline: Headline {
+            name: "hit_rate_1px".into(),
+            value: hit_rate,
+            count: n,
+        },
+        metrics,
+        table,
+        files,
+        notes,
+    })
+}

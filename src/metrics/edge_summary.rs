@@ -1,0 +1,367 @@
+//! Dataset summary of the boundary benchmark, as the BSDS500 `collect_eval_bdry.m` (Arbeláez,
+//! Maire, Fowlkes & Malik, "Contour detection and hierarchical image segmentation", PAMI 2011):
+//! per-image counts from [`super::edges`] are summed over images per threshold; ODS is the best
+//! F on that summed curve, searched on the straight line between consecutive curve points (100
+//! steps, BSDS's `maxF`, so the ODS threshold is interpolated); OIS sums each image's counts at
+//! its own best discrete threshold (first maximum of F); AP is BSDS's area: precision
+//! interpolated linearly in recall at recall `0, 0.01, .., 1` (0 outside the curve's recall
+//! range), summed and multiplied by 0.01, with duplicate recall values represented by their
+//! first (lowest-threshold) point as modern MATLAB's `unique` does; a curve with fewer than two
+//! distinct recalls (e.g. a binary map) has AP 0. Per-cause recall is reported on the same
+//! curve. Pure data: no images or borders.
+
+use super::edges::EdgeImageEval;
+use super::pr::{PrCounts, PrScore, f_measure};
+
+/// One point of a precision/recall curve.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OperatingPoint {
+    /// Threshold (a fraction of the map's maximum with `normalise_by_max`; 0.5 for binary maps).
+    pub threshold: f64,
+    /// Precision in `[0, 1]`.
+    pub precision: f64,
+    /// Recall in `[0, 1]`.
+    pub recall: f64,
+    /// F-measure in `[0, 1]`.
+    pub f: f64,
+}
+
+/// Recall of one boundary cause over a dataset.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CauseRecall {
+    /// Cause name.
+    pub name: String,
+    /// Truth pixels of the cause, summed over images.
+    pub truth_pixels: usize,
+    /// Fraction of them matched at the ODS operating point (interpolated between the two
+    /// thresholds the ODS point lies between, with the ODS weights).
+    pub recall_at_ods: f64,
+    /// Fraction matched at each threshold.
+    pub recall_curve: Vec<f64>,
+}
+
+/// Dataset-level boundary scores.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EdgeBenchmark {
+    /// Number of images aggregated.
+    pub images: usize,
+    /// Optimal dataset scale: best F on the summed curve (BSDS `maxF`, interpolated threshold).
+    pub ods: OperatingPoint,
+    /// Optimal image scale: counts summed at each image's best threshold.
+    pub ois: PrScore,
+    /// Average precision, BSDS's 101-point interpolated area (see the module docs).
+    pub ap: f64,
+    /// The summed precision/recall curve, one point per threshold.
+    pub curve: Vec<OperatingPoint>,
+    /// Counts summed over images, per threshold.
+    pub counts: Vec<PrCounts>,
+    /// Recall of each cause (empty when no causes were given).
+    pub causes: Vec<CauseRecall>,
+}
+
+/// Aggregates per-image evaluations into ODS, OIS, AP, the summed curve and cause recalls.
+/// All images must have the same number of thresholds and of causes (errors otherwise); the
+/// thresholds and cause names of the first image are reported. No images gives the default.
+pub fn aggregate_edges(images: &[EdgeImageEval]) -> Result<EdgeBenchmark, String> {
+    let Some(first) = images.first() else {
+        return Ok(EdgeBenchmark::default());
+    };
+    let (n_thr, n_cause) = (first.thresholds.len(), first.cause_names.len());
+    let mut counts = vec![PrCounts::default(); n_thr];
+    let mut ois = PrCounts::default();
+    let mut cause_matched = vec![vec![0usize; n_cause]; n_thr];
+    let mut cause_total = vec![0usize; n_cause];
+    for (k, im) in images.iter().enumerate() {
+        if im.thresholds.len() != n_thr
+            || im.counts.len() != n_thr
+            || im.cause_names.len() != n_cause
+            || im.cause_truth_pixels.len() != n_cause
+            || im.cause_matched.len() != n_thr
+        {
+            return Err(format!("edge evaluation {k} has a different shape than the first"));
+        }
+        for t in 0..n_thr {
+            counts[t].add(&im.counts[t]);
+            for (acc, v) in cause_matched[t].iter_mut().zip(&im.cause_matched[t]) {
+                *acc += v;
+            }
+        }
+        for (acc, v) in cause_total.iter_mut().zip(&im.cause_truth_pixels) {
+            *acc += v;
+        }
+        if let Some(best) = im.counts.get(im.ois_index) {
+            ois.add(best);
+        }
+    }
+    let curve = curve_of(&first.thresholds, &counts);
+    let (ods, lo, d) = max_f_interpolated(&curve);
+    let recall: Vec<f64> = curve.iter().map(|p| p.recall).collect();
+    let precision: Vec<f64> = curve.iter().map(|p| p.precision).collect();
+    let causes = (0..n_cause)
+        .map(|c| {
+            let recall_curve: Vec<f64> = (0..n_thr)
+                .map(|t| super::pr::ratio(cause_matched[t][c], cause_total[c]))
+                .collect();
+            CauseRecall {
+                name: first.cause_names[c].clone(),
+                truth_pixels: cause_total[c],
+                recall_at_ods: lerp_at(&recall_curve, lo, d),
+                recall_curve,
+            }
+        })
+        .collect();
+    Ok(EdgeBenchmark {
+        images: images.len(),
+        ods,
+        ois: ois.score(),
+        ap: average_precision_bsds(&recall, &precision),
+        curve,
+        counts,
+        causes,
+    })
+}
+
+/// BSDS `maxF`: the best F on `curve`, checking its first point and 100 evenly spaced points
+/// (both ends included) on each segment between consecutive points, with threshold,
+/// precision and recall interpolated linearly. Returns the point, the segment's first index
+/// and the weight `d` of the segment's second point (value = `v[lo] (1 - d) + v[lo + 1] d`).
+pub fn max_f_interpolated(curve: &[OperatingPoint]) -> (OperatingPoint, usize, f64) {
+    let Some(first) = curve.first() else {
+        return (OperatingPoint::default(), 0, 0.0);
+    };
+    let mut best = OperatingPoint {
+        f: f_measure(first.precision, first.recall),
+        ..*first
+    };
+    let (mut lo, mut wd) = (0, 0.0);
+    for i in 1..curve.len() {
+        let (a, b) = (&curve[i - 1], &curve[i]);
+        for s in 0..100 {
+            let d = s as f64 / 99.0;
+            let r = b.recall * d + a.recall * (1.0 - d);
+            let p = b.precision * d + a.precision * (1.0 - d);
+            let f = f_measure(p, r);
+            if f > best.f {
+                best = OperatingPoint {
+                    threshold: b.threshold * d + a.threshold * (1.0 - d),
+                    precision: p,
+                    recall: r,
+                    f,
+                };
+                (lo, wd) = (i - 1, d);
+            }
+        }
+    }
+    (best, lo, wd)
+}
+
+/// BSDS500 average precision: precision interpolated linearly in recall at recall
+/// `0, 0.01, .., 1`, 0 outside the curve's recall range, summed and multiplied by 0.01. Points
+/// with equal recall are represented by the first one (MATLAB `unique`); fewer than two
+/// distinct recalls give 0. Non-finite points are skipped.
+pub fn average_precision_bsds(recall: &[f64], precision: &[f64]) -> f64 {
+    let mut pts: Vec<(f64, f64, usize)> = recall
+        .iter()
+        .zip(precision)
+        .enumerate()
+        .filter(|(_, (r, p))| r.is_finite() && p.is_finite())
+        .map(|(k, (&r, &p))| (r, p, k))
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+    pts.dedup_by(|later, earlier| later.0 == earlier.0);
+    if pts.len() < 2 {
+        return 0.0;
+    }
+    let (r_min, r_max) = (pts[0].0, pts[pts.len() - 1].0);
+    let mut sum = 0.0;
+    for k in 0..=100 {
+        let r = k as f64 / 100.0;
+        if r < r_min || r > r_max {
+            continue;
+        }
+        let j = pts.partition_point(|p| p.0 <= r).clamp(1, pts.len() - 1);
+        let (a, b) = (pts[j - 1], pts[j]);
+        let w = (r - a.0) / (b.0 - a.0);
+        sum += a.1 + (b.1 - a.1) * w;
+    }
+    sum * 0.01
+}
+
+/// Curve points from counts.
+pub(crate) fn curve_of(thresholds: &[f64], counts: &[PrCounts]) -> Vec<OperatingPoint> {
+    thresholds
+        .iter()
+        .zip(counts)
+        .map(|(&threshold, c)| {
+            let s = c.score();
+            OperatingPoint {
+                threshold,
+                precision: s.precision,
+                recall: s.recall,
+                f: s.f,
+            }
+        })
+        .collect()
+}
+
+/// `v[lo] (1 - d) + v[lo + 1] d`, with `v[lo]` alone when `d == 0` or `lo + 1` is out of range.
+fn lerp_at(v: &[f64], lo: usize, d: f64) -> f64 {
+    match (v.get(lo), v.get(lo + 1)) {
+        (Some(&a), Some(&b)) if d != 0.0 => a * (1.0 - d) + b * d,
+        (Some(&a), _) => a,
+        _ => 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::edges::{CauseMask, EdgeBenchmarkOptions, evaluate_binary_edges, evaluate_soft_edges};
+
+    fn mask(w: usize, h: usize, px: &[(usize, usize)]) -> Vec<bool> {
+        let mut m = vec![false; w * h];
+        for &(x, y) in px {
+            m[y * w + x] = true;
+        }
+        m
+    }
+
+    /// Two-image toy with thresholds 1/3 and 2/3 (no thinning, map used as given), truth pixels
+    /// 10 px apart, false positives far from truth, radius ~1.5 px (distance-0 matches only
+    /// matter). Image A: 5 truth, 5 TP + 5 FP at 0.5. Image B: 5 truth, TP at 0.9 (truth 0, 1)
+    /// and 0.5 (truth 2..4), 35 FP at 0.5.
+    fn toy() -> (Vec<EdgeImageEval>, EdgeBenchmarkOptions) {
+        let (w, h) = (100, 100);
+        let opts = EdgeBenchmarkOptions {
+            max_dist_frac: 1.5 / (2.0f64).sqrt() / 100.0,
+            thresholds: 2,
+            normalise_by_max: false,
+            thin: false,
+        };
+        let truth_px: Vec<_> = (0..5).map(|k| (10 + 10 * k, 10)).collect();
+        let truth = mask(w, h, &truth_px);
+        let cause_a = mask(w, h, &truth_px[..2]);
+        let cause_b = mask(w, h, &truth_px[2..]);
+        let causes = [
+            CauseMask {
+                name: "a",
+                mask: &cause_a,
+            },
+            CauseMask {
+                name: "b",
+                mask: &cause_b,
+            },
+        ];
+        let mut ma = vec![0.0f32; w * h];
+        let mut mb = vec![0.0f32; w * h];
+        for (k, &(x, y)) in truth_px.iter().enumerate() {
+            ma[y * w + x] = 0.5;
+            mb[y * w + x] = if k < 2 { 0.9 } else { 0.5 };
+        }
+        for k in 0..5 {
+            ma[60 * w + 10 + k] = 0.5;
+        }
+        for k in 0..35 {
+            mb[60 * w + 10 + k] = 0.5;
+        }
+        let ea = evaluate_soft_edges(&ma, &truth, &causes, w, h, &opts).unwrap();
+        let eb = evaluate_soft_edges(&mb, &truth, &causes, w, h, &opts).unwrap();
+        (vec![ea, eb], opts)
+    }
+
+    #[test]
+    fn ods_ois_ap_on_two_image_toy() {
+        let (ims, _) = toy();
+        assert_eq!(
+            ims[0].counts[0],
+            PrCounts {
+                matched_pred: 5,
+                pred: 10,
+                matched_truth: 5,
+                truth: 5
+            }
+        );
+        assert_eq!(
+            ims[0].counts[1],
+            PrCounts {
+                matched_pred: 0,
+                pred: 0,
+                matched_truth: 0,
+                truth: 5
+            }
+        );
+        assert_eq!(ims[1].counts[0].pred, 40);
+        assert_eq!(
+            ims[1].counts[1],
+            PrCounts {
+                matched_pred: 2,
+                pred: 2,
+                matched_truth: 2,
+                truth: 5
+            }
+        );
+        // Per-image best discrete F: A at t1 (F 2/3), B at t2 (P 1, R 0.4, F 0.571 > 0.222).
+        assert_eq!((ims[0].ois_index, ims[1].ois_index), (0, 1));
+        let b = aggregate_edges(&ims).unwrap();
+        // Summed curve: t1 P = 10/50 = 0.2, R = 1; t2 P = 1, R = 0.2.
+        assert!((b.curve[0].precision - 0.2).abs() < 1e-12 && (b.curve[0].recall - 1.0).abs() < 1e-12);
+        assert!((b.curve[1].precision - 1.0).abs() < 1e-12 && (b.curve[1].recall - 0.2).abs() < 1e-12);
+        // ODS: on the segment P = 0.2 + 0.8 d, R = 1 - 0.8 d, F = PR / 0.6 peaks at d = 1/2;
+        // BSDS's grid d = k/99 first hits the best at k = 49: P = 0.2 + 0.8 * 49/99,
+        // F = P R / 0.6 = 0.599973.. (both discrete points have F = 1/3).
+        let d = 49.0 / 99.0;
+        let (p, r) = (0.2 + 0.8 * d, 1.0 - 0.8 * d);
+        assert!((b.ods.precision - p).abs() < 1e-12, "{:?}", b.ods);
+        assert!((b.ods.recall - r).abs() < 1e-12);
+        assert!((b.ods.f - p * r / 0.6).abs() < 1e-12);
+        assert!((b.ods.threshold - (1.0 / 3.0 + d / 3.0)).abs() < 1e-12);
+        // OIS: A's t1 counts (5, 10, 5) + B's t2 counts (2, 2, 5): F = 2*7 / (12 + 10) = 14/22.
+        assert!((b.ois.precision - 7.0 / 12.0).abs() < 1e-12);
+        assert!((b.ois.recall - 0.7).abs() < 1e-12);
+        assert!((b.ois.f - 14.0 / 22.0).abs() < 1e-12);
+        // AP: P(R) = 1.2 - R on [0.2, 1], sampled at R = 0.20, 0.21, .., 1.00 (81 samples):
+        // 0.01 * (81 * 1.2 - 48.6) = 0.486.
+        assert!((b.ap - 0.486).abs() < 1e-12, "ap {}", b.ap);
+        // Causes: "a" (truth 0, 1) is all matched at t1 and half (B's two 0.9 pixels of 4) at
+        // t2; "b" all at t1, none at t2; at ODS both interpolate with weight d.
+        assert_eq!(b.causes[0].truth_pixels, 4);
+        assert_eq!(b.causes[1].truth_pixels, 6);
+        assert!((b.causes[0].recall_curve[1] - 0.5).abs() < 1e-12);
+        assert!((b.causes[0].recall_at_ods - (1.0 - 0.5 * d)).abs() < 1e-12);
+        assert!((b.causes[1].recall_at_ods - (1.0 - d)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn binary_and_degenerate_inputs() {
+        let (w, h) = (30, 20);
+        let truth = mask(w, h, &(2..28).map(|x| (x, 5)).collect::<Vec<_>>());
+        let pred = mask(w, h, &(2..15).map(|x| (x, 6)).collect::<Vec<_>>());
+        let opts = EdgeBenchmarkOptions {
+            max_dist_frac: 0.05,
+            ..Default::default()
+        };
+        let e = evaluate_binary_edges(&pred, &truth, &[], w, h, &opts).unwrap();
+        assert_eq!(e.thresholds, vec![0.5]);
+        assert_eq!(
+            e.counts[0],
+            PrCounts {
+                matched_pred: 13,
+                pred: 13,
+                matched_truth: 13,
+                truth: 26
+            }
+        );
+        let b = aggregate_edges(&[e]).unwrap();
+        // One point: ODS = that point (P 1, R 0.5, F 2/3); AP of a single recall value is 0.
+        assert!((b.ods.f - 2.0 / 3.0).abs() < 1e-12);
+        assert_eq!(b.ap, 0.0);
+        // Empty / mismatched inputs: errors or zero counts, never panics.
+        assert!(evaluate_binary_edges(&pred, &truth[1..], &[], w, h, &opts).is_err());
+        let zeros = vec![0.0f32; w * h];
+        let e0 = evaluate_soft_edges(&zeros, &truth, &[], w, h, &opts).unwrap();
+        assert!(e0.counts.iter().all(|c| c.pred == 0 && c.matched_pred == 0));
+        let empty = evaluate_soft_edges(&[], &[], &[], 0, 0, &opts).unwrap();
+        assert!(empty.counts.iter().all(|c| *c == PrCounts::default()));
+        assert_eq!(aggregate_edges(&[]).unwrap(), EdgeBenchmark::default());
+    }
+}

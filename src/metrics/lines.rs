@@ -1,0 +1,374 @@
+//! Infinite-line (Hough) detections against truth line segments.
+//!
+//! Lines are in Hesse normal form `x cos(theta) + y sin(theta) = rho` in camsim's pixel frame
+//! (pixel centres at integers, origin at the centre of the top-left pixel, x right, y down),
+//! the convention of OpenCV's `HoughLines`: `theta` in `[0, pi)` radians, `rho` signed, pixels.
+//! `(rho, theta)` and `(-rho, theta +- pi)` are the same line; [`normalise_polar`] maps any
+//! pair to the canonical range and comparisons align the two lines first, so `theta` near `pi`
+//! and near 0 compare correctly. Truth segments that share a supporting line within the merge
+//! tolerances are merged into one truth line (collinear pieces of one edge, e.g. split by an
+//! occluder), fitted by total least squares to the union of the segments. Matching is one to
+//! one with `|dtheta| <= max_dtheta_deg` and `|drho| <= max_drho_px`: candidates are taken
+//! greedily in increasing normalised distance `sqrt((dtheta/tol_theta)^2 + (drho/tol_rho)^2)`,
+//! then augmented to maximum cardinality ([`super::matching::match_candidates`]). No image
+//! borders are involved.
+
+use super::matching::{UNMATCHED, match_candidates};
+use super::pr::PrCounts;
+use std::f64::consts::PI;
+
+/// An infinite line `x cos(theta_rad) + y sin(theta_rad) = rho_px`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PolarLine {
+    /// Signed distance of the line from the origin (top-left pixel centre) along its normal,
+    /// pixels.
+    pub rho_px: f64,
+    /// Angle of the normal from +x towards +y (down), radians, in `[0, pi)` once normalised.
+    pub theta_rad: f64,
+}
+
+impl PolarLine {
+    /// The same line with `theta` in `[0, pi)` ([`normalise_polar`]).
+    pub fn normalised(self) -> PolarLine {
+        let (rho_px, theta_rad) = normalise_polar(self.rho_px, self.theta_rad);
+        PolarLine { rho_px, theta_rad }
+    }
+}
+
+/// Maps `(rho, theta)` to the same line with `theta` in `[0, pi)`, using
+/// `(rho, theta) ~ (-rho, theta + pi)`. Non-finite input is returned unchanged.
+pub fn normalise_polar(rho_px: f64, theta_rad: f64) -> (f64, f64) {
+    if !(rho_px.is_finite() && theta_rad.is_finite()) {
+        return (rho_px, theta_rad);
+    }
+    let (mut r, mut t) = (rho_px, theta_rad.rem_euclid(2.0 * PI));
+    if t >= PI {
+        t -= PI;
+        r = -r;
+    }
+    if t >= PI {
+        // rem_euclid rounded up to 2 pi: the line is theta = 0 with the original rho.
+        t = 0.0;
+        r = -r;
+    }
+    (r, t)
+}
+
+/// The supporting line of segment `[x1, y1, x2, y2]` (pixels), normalised. `None` for a
+/// zero-length or non-finite segment.
+pub fn segment_to_polar(segment: [f64; 4]) -> Option<PolarLine> {
+    let [x1, y1, x2, y2] = segment;
+    let (dx, dy) = (x2 - x1, y2 - y1);
+    let len = dx.hypot(dy);
+    if !(len > 0.0 && len.is_finite() && x1.is_finite() && y1.is_finite()) {
+        return None;
+    }
+    let (nx, ny) = (-dy / len, dx / len);
+    Some(
+        PolarLine {
+            rho_px: nx * x1 + ny * y1,
+            theta_rad: ny.atan2(nx),
+        }
+        .normalised(),
+    )
+}
+
+/// Differences `(|dtheta| radians, |drho| pixels)` between two lines after normalising both
+/// and, where their angles differ by more than `pi / 2`, re-expressing `b` as
+/// `(-rho, theta -+ pi)`; `|dtheta| <= pi / 2` always.
+pub fn polar_difference(a: PolarLine, b: PolarLine) -> (f64, f64) {
+    let (a, mut b) = (a.normalised(), b.normalised());
+    let d = a.theta_rad - b.theta_rad;
+    if d > PI / 2.0 {
+        b = PolarLine {
+            rho_px: -b.rho_px,
+            theta_rad: b.theta_rad + PI,
+        };
+    } else if d < -PI / 2.0 {
+        b = PolarLine {
+            rho_px: -b.rho_px,
+            theta_rad: b.theta_rad - PI,
+        };
+    }
+    ((a.theta_rad - b.theta_rad).abs(), (a.rho_px - b.rho_px).abs())
+}
+
+/// Options of [`evaluate_lines`] and [`merge_truth_segments`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineMatchOptions {
+    /// Largest angle difference of a match, degrees (default 1).
+    pub max_dtheta_deg: f64,
+    /// Largest rho difference of a match, pixels (default 2).
+    pub max_drho_px: f64,
+    /// Truth segments whose lines differ by at most this angle are merged, degrees (default 1,
+    /// the matching tolerance: lines a detector cannot tell apart).
+    pub merge_dtheta_deg: f64,
+    /// ... and by at most this rho, pixels (default 2).
+    pub merge_drho_px: f64,
+}
+
+impl Default for LineMatchOptions {
+    fn default() -> Self {
+        Self {
+            max_dtheta_deg: 1.0,
+            max_drho_px: 2.0,
+            merge_dtheta_deg: 1.0,
+            merge_drho_px: 2.0,
+        }
+    }
+}
+
+/// A truth line: the supporting line of one or more merged truth segments.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TruthLine {
+    /// Total-least-squares line through the union of the segments (each a uniform density
+    /// along its length), normalised.
+    pub line: PolarLine,
+    /// Indices of the merged segments in the input.
+    pub segments: Vec<usize>,
+    /// Total length of the segments, pixels.
+    pub length_px: f64,
+}
+
+/// Scores of line detections.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LineScore {
+    /// Matched / all detections and matched / all truth lines (after merging).
+    pub counts: PrCounts,
+    /// Matched detections / detections (0 when none).
+    pub precision: f64,
+    /// Matched truth lines / truth lines (0 when none).
+    pub recall: f64,
+    /// F-measure.
+    pub f: f64,
+    /// Mean `|dtheta|` of matched pairs, degrees (0 when none).
+    pub mean_dtheta_deg: f64,
+    /// Mean `|drho|` of matched pairs, pixels (0 when none).
+    pub mean_drho_px: f64,
+    /// Matched pairs `(detection index, truth line index)`, by detection index.
+    pub pairs: Vec<(usize, usize)>,
+    /// The merged truth lines the detections were scored against.
+    pub truth_lines: Vec<TruthLine>,
+}
+
+/// Merges truth segments `[x1, y1, x2, y2]` whose supporting lines are within
+/// `merge_dtheta_deg` and `merge_drho_px` of each other (transitively: a chain of close lines
+/// becomes one) and fits one line to each group. Zero-length or non-finite segments are
+/// dropped. Groups are ordered by their smallest segment index. `O(n^2)` pairs.
+pub fn merge_truth_segments(segments: &[[f64; 4]], options: &LineMatchOptions) -> Vec<TruthLine> {
+    let lines: Vec<Option<PolarLine>> = segments.iter().map(|&s| segment_to_polar(s)).collect();
+    let mut parent: Vec<usize> = (0..segments.len()).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    let tol_t = options.merge_dtheta_deg.to_radians();
+    for i in 0..segments.len() {
+        let Some(a) = lines[i] else { continue };
+        for (j, b) in lines.iter().enumerate().skip(i + 1) {
+            let Some(b) = *b else { continue };
+            let (dt, dr) = polar_difference(a, b);
+            if dt <= tol_t && dr <= options.merge_drho_px {
+                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+                parent[ri.max(rj)] = ri.min(rj);
+            }
+        }
+    }
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut group_of = vec![usize::MAX; segments.len()];
+    for (i, l) in lines.iter().enumerate() {
+        if l.is_none() {
+            continue;
+        }
+        let r = root(&mut parent, i);
+        if group_of[r] == usize::MAX {
+            group_of[r] = groups.len();
+            groups.push(Vec::new());
+        }
+        groups[group_of[r]].push(i);
+    }
+    groups.into_iter().map(|g| fit_segments(segments, g)).collect()
+}
+
+/// Total-least-squares line of the union of segments `idx` (mass = length, uniform along each).
+fn fit_segments(segments: &[[f64; 4]], idx: Vec<usize>) -> TruthLine {
+    let (mut m, mut cx, mut cy) = (0.0, 0.0, 0.0);
+    for &i in &idx {
+        let [x1, y1, x2, y2] = segments[i];
+        let l = (x2 - x1).hypot(y2 - y1);
+        m += l;
+        cx += l * 0.5 * (x1 + x2);
+        cy += l * 0.5 * (y1 + y2);
+    }
+    (cx, cy) = (cx / m, cy / m);
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for &i in &idx {
+        let [x1, y1, x2, y2] = segments[i];
+        let (dx, dy) = (x2 - x1, y2 - y1);
+        let l = dx.hypot(dy);
+        let (mx, my) = (0.5 * (x1 + x2) - cx, 0.5 * (y1 + y2) - cy);
+        // Second moment of a uniform segment about the centroid: midpoint term + l^2/12 u u^T,
+        // times its mass l; with u = d / l that is l (m m^T) + l d d^T / 12.
+        sxx += l * (mx * mx + dx * dx / 12.0);
+        sxy += l * (mx * my + dx * dy / 12.0);
+        syy += l * (my * my + dy * dy / 12.0);
+    }
+    // Major axis of the scatter is the line direction; the normal is perpendicular.
+    let phi = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let theta = phi + PI / 2.0;
+    let rho = cx * theta.cos() + cy * theta.sin();
+    let (rho_px, theta_rad) = normalise_polar(rho, theta);
+    TruthLine {
+        line: PolarLine { rho_px, theta_rad },
+        segments: idx,
+        length_px: m,
+    }
+}
+
+/// Scores detected lines against truth segments: merges the segments
+/// ([`merge_truth_segments`]), matches detections to truth lines one-to-one within the
+/// tolerances (see the module docs) and reports precision, recall, F and the mean angle and
+/// rho errors of the matches. Non-finite detections never match (they still count).
+pub fn evaluate_lines(detections: &[PolarLine], truth_segments: &[[f64; 4]], options: &LineMatchOptions) -> LineScore {
+    let truth_lines = merge_truth_segments(truth_segments, options);
+    let (tol_t, tol_r) = (options.max_dtheta_deg.to_radians(), options.max_drho_px);
+    let mut cands: Vec<(u32, u32, f64)> = Vec::new();
+    for (i, &d) in detections.iter().enumerate() {
+        for (j, t) in truth_lines.iter().enumerate() {
+            let (dt, dr) = polar_difference(d, t.line);
+            if dt <= tol_t && dr <= tol_r {
+                let nt = if tol_t > 0.0 { dt / tol_t } else { 0.0 };
+                let nr = if tol_r > 0.0 { dr / tol_r } else { 0.0 };
+                cands.push((i as u32, j as u32, nt.hypot(nr)));
+            }
+        }
+    }
+    cands.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)).then(a.1.cmp(&b.1)));
+    let order: Vec<(u32, u32)> = cands.iter().map(|c| (c.0, c.1)).collect();
+    let m = match_candidates(detections.len(), truth_lines.len(), &order);
+    let mut pairs = Vec::with_capacity(m.pairs);
+    let (mut sum_t, mut sum_r) = (0.0, 0.0);
+    for (i, &j) in m.left_to_right.iter().enumerate() {
+        if j != UNMATCHED {
+            let (dt, dr) = polar_difference(detections[i], truth_lines[j as usize].line);
+            sum_t += dt.to_degrees();
+            sum_r += dr;
+            pairs.push((i, j as usize));
+        }
+    }
+    let counts = PrCounts {
+        matched_pred: m.pairs,
+        pred: detections.len(),
+        matched_truth: m.pairs,
+        truth: truth_lines.len(),
+    };
+    let s = counts.score();
+    let n = m.pairs.max(1) as f64;
+    LineScore {
+        counts,
+        precision: s.precision,
+        recall: s.recall,
+        f: s.f,
+        mean_dtheta_deg: sum_t / n,
+        mean_drho_px: sum_r / n,
+        pairs,
+        truth_lines,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segment_conversion_and_normalisation() {
+        // Horizontal y = 5 in either direction: theta = 90 deg, rho = 5 (f64 trig: 1e-12).
+        for s in [[0.0, 5.0, 10.0, 5.0], [10.0, 5.0, 0.0, 5.0]] {
+            let l = segment_to_polar(s).unwrap();
+            assert!((l.theta_rad - PI / 2.0).abs() < 1e-12 && (l.rho_px - 5.0).abs() < 1e-12);
+        }
+        // Vertical x = 7: theta = 0, rho = 7, from both directions.
+        for s in [[7.0, 0.0, 7.0, 9.0], [7.0, 9.0, 7.0, 0.0]] {
+            let l = segment_to_polar(s).unwrap();
+            assert!(l.theta_rad.abs() < 1e-12 && (l.rho_px - 7.0).abs() < 1e-12, "{l:?}");
+        }
+        assert_eq!(segment_to_polar([1.0, 1.0, 1.0, 1.0]), None);
+        // (rho, theta) = (3, -30 deg) is (-3, 150 deg); 2 pi - 1e-17 rounds to theta 0.
+        let (r, t) = normalise_polar(3.0, (-30f64).to_radians());
+        assert!((r + 3.0).abs() < 1e-12 && (t - 150f64.to_radians()).abs() < 1e-12);
+        let (r, t) = normalise_polar(3.0, -1e-17);
+        assert!((0.0..PI).contains(&t) && (r - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn wrap_around_match_with_rho_sign_flip() {
+        // Truth: the near-vertical line theta = 0.2 deg, rho = +10 (x ~ 10). Detection:
+        // theta = 179.5 deg, rho = -10, the same family near x ~ 10 expressed across the wrap:
+        // aligned it is (10, -0.5 deg), so |dtheta| = 0.7 deg <= 1 and |drho| = 0 <= 2.
+        let th = 0.2f64.to_radians();
+        let (n, d) = ((th.cos(), th.sin()), (-th.sin(), th.cos()));
+        let p = |t: f64| (10.0 * n.0 + t * d.0, 10.0 * n.1 + t * d.1);
+        let (a, b) = (p(0.0), p(400.0));
+        let seg = [a.0, a.1, b.0, b.1];
+        let det = PolarLine {
+            rho_px: -10.0,
+            theta_rad: 179.5f64.to_radians(),
+        };
+        let s = evaluate_lines(&[det], &[seg], &LineMatchOptions::default());
+        assert_eq!(s.counts.matched_pred, 1);
+        assert!((s.mean_dtheta_deg - 0.7).abs() < 1e-9, "{}", s.mean_dtheta_deg);
+        assert!(s.mean_drho_px < 1e-9);
+        // With rho of the same sign it is a different line (20 px away): no match.
+        let wrong = PolarLine { rho_px: 10.0, ..det };
+        let s = evaluate_lines(&[wrong], &[seg], &LineMatchOptions::default());
+        assert_eq!(s.counts.matched_pred, 0);
+    }
+
+    #[test]
+    fn collinear_segments_merge_and_one_to_one_matching() {
+        // Two pieces of y = 50 and one of y = 60: two truth lines, the first of 2 segments.
+        let segs = [
+            [10.0, 50.0, 100.0, 50.0],
+            [300.0, 50.0, 200.0, 50.0],
+            [10.0, 60.0, 100.0, 60.0],
+            [5.0, 5.0, 5.0, 5.0],
+        ];
+        let opts = LineMatchOptions::default();
+        let t = merge_truth_segments(&segs, &opts);
+        assert_eq!(t.len(), 2);
+        assert_eq!(t[0].segments, vec![0, 1]);
+        assert!((t[0].length_px - 190.0).abs() < 1e-9);
+        assert!((t[0].line.rho_px - 50.0).abs() < 1e-9);
+        assert!((t[0].line.theta_rad - PI / 2.0).abs() < 1e-12);
+        // Detections: y = 50.5 (0.5 px off) and y = 49.8 both near line 1 (only one counts),
+        // y = 70 matches nothing. Line 2 (y = 60) is missed. P = 1/3, R = 1/2.
+        let h = |y: f64| PolarLine {
+            rho_px: y,
+            theta_rad: PI / 2.0,
+        };
+        let s = evaluate_lines(&[h(50.5), h(49.8), h(70.0)], &segs, &opts);
+        assert_eq!(
+            s.counts,
+            PrCounts {
+                matched_pred: 1,
+                pred: 3,
+                matched_truth: 1,
+                truth: 2
+            }
+        );
+        // The nearer detection (0.2 px) wins the greedy order.
+        assert_eq!(s.pairs, vec![(1, 0)]);
+        assert!((s.mean_drho_px - 0.2).abs() < 1e-9);
+        assert!((s.precision - 1.0 / 3.0).abs() < 1e-12 && (s.recall - 0.5).abs() < 1e-12);
+        // A slightly tilted collinear pair still merges and the fit lies between them.
+        let tilted = [[0.0, 0.0, 100.0, 1.0], [200.0, 2.5, 300.0, 3.5]];
+        let m = merge_truth_segments(&tilted, &opts);
+        assert_eq!(m.len(), 1);
+        assert!((m[0].line.theta_rad.to_degrees() - 90.0).abs() < 1.0);
+        let e = evaluate_lines(&[], &[], &opts);
+        assert_eq!((e.precision, e.recall, e.mean_dtheta_deg), (0.0, 0.0, 0.0));
+    }
+}
