@@ -8,6 +8,10 @@
 
 use std::time::Instant;
 
+/// The allocator of the `camsim` binary (see src/main.rs), so the timings are the CLI's.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use camsim::vision::fit::Homography;
 use camsim::vision::gray::{Border, GrayImage};
 use camsim::vision::{canny, filter, harris, hough, matching, median, ransac, sift, template};
@@ -17,7 +21,7 @@ fn keep<T>(value: T) {
     std::hint::black_box(value);
 }
 
-fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
+fn median_seconds(runs: usize, f: &mut dyn FnMut()) -> f64 {
     f(); // warm-up
     let mut t: Vec<f64> = (0..runs)
         .map(|_| {
@@ -50,6 +54,11 @@ fn main() {
             .and_then(|i| args.get(i + 1).cloned())
     };
     let runs: usize = value("--runs").and_then(|v| v.parse().ok()).unwrap_or(10);
+    // `--only OP` times that operation alone (e.g. under `perf record`).
+    let only = value("--only");
+    let wanted = |op: &str| only.as_deref().is_none_or(|o| o == op);
+    let median_seconds =
+        |op: &str, runs: usize, f: &mut dyn FnMut()| if wanted(op) { median_seconds(runs, f) } else { f64::NAN };
     let image = match value("--image") {
         Some(p) => GrayImage::load(std::path::Path::new(&p)).unwrap_or_else(|e| {
             eprintln!("error: {e}");
@@ -65,25 +74,39 @@ fn main() {
     let mut ops: Vec<(&str, f64)> = Vec::new();
     ops.push((
         "gaussian_sigma2",
-        median_seconds(runs, || keep(filter::gaussian_blur(&image, 2.0, b))),
+        median_seconds("gaussian_sigma2", runs, &mut || {
+            keep(filter::gaussian_blur(&image, 2.0, b))
+        }),
     ));
-    ops.push(("sobel_xy", median_seconds(runs, || keep(filter::sobel(&image, b)))));
+    ops.push((
+        "sobel_xy",
+        median_seconds("sobel_xy", runs, &mut || keep(filter::sobel(&image, b))),
+    ));
     for (name, r) in [("median5", 2usize), ("median15", 7)] {
         let o = median::MedianOptions {
             radius_px: r,
             ..Default::default()
         };
-        ops.push((name, median_seconds(runs, || keep(median::median_filter(&image, &o)))));
+        ops.push((
+            name,
+            median_seconds(name, runs, &mut || keep(median::median_filter(&image, &o))),
+        ));
     }
     let co = canny::CannyOptions::default();
-    ops.push(("canny", median_seconds(runs, || keep(canny::canny(&image, &co)))));
+    ops.push((
+        "canny",
+        median_seconds("canny", runs, &mut || keep(canny::canny(&image, &co))),
+    ));
     let ho = harris::HarrisOptions::default();
     ops.push((
         "harris",
-        median_seconds(runs, || keep(harris::detect_corners(&image, &ho))),
+        median_seconds("harris", runs, &mut || keep(harris::detect_corners(&image, &ho))),
     ));
     let so = sift::SiftOptions::default();
-    ops.push(("sift", median_seconds(runs, || keep(sift::sift(&image, &so)))));
+    ops.push((
+        "sift",
+        median_seconds("sift", runs, &mut || keep(sift::sift(&image, &so))),
+    ));
     let fa = sift::sift(&image, &so);
     let fb = sift::sift(&shifted, &so);
     let da: Vec<&[f32]> = fa.iter().map(|f| &f.descriptor[..]).collect();
@@ -91,7 +114,7 @@ fn main() {
     let mo = matching::MatchOptions::default();
     ops.push((
         "match",
-        median_seconds(runs, || keep(matching::match_descriptors(&da, &db, &mo))),
+        median_seconds("match", runs, &mut || keep(matching::match_descriptors(&da, &db, &mo))),
     ));
     let pairs: Vec<ransac::PointMatch> = matching::match_descriptors(&da, &db, &mo)
         .iter()
@@ -103,25 +126,31 @@ fn main() {
     let ro = ransac::RansacOptions::default();
     ops.push((
         "ransac_homography",
-        median_seconds(runs, || keep(ransac::ransac::<Homography>(&pairs, &ro))),
+        median_seconds("ransac_homography", runs, &mut || {
+            keep(ransac::ransac::<Homography>(&pairs, &ro))
+        }),
     ));
     let edges = canny::canny(&image, &co);
     let hl = hough::HoughOptions::default();
     ops.push((
         "hough_lines",
-        median_seconds(runs, || keep(hough::hough_lines(&edges, &hl))),
+        median_seconds("hough_lines", runs, &mut || keep(hough::hough_lines(&edges, &hl))),
     ));
     let (tx, ty) = (image.width / 2 - 15, image.height / 2 - 15);
     let patch = GrayImage::from_fn(31, 31, |x, y| image.get(tx + x, ty + y));
     let zncc = template::MatchMethod::ZeroMeanNormalisedCorrelation;
     ops.push((
         "template",
-        median_seconds(runs, || keep(template::match_template(&shifted, &patch, zncc))),
+        median_seconds("template", runs, &mut || {
+            keep(template::match_template(&shifted, &patch, zncc))
+        }),
     ));
     let to = template::TemplateMatchOptions::default();
     ops.push((
         "template_pyramid",
-        median_seconds(runs, || keep(template::best_match(&shifted, &patch, &to))),
+        median_seconds("template_pyramid", runs, &mut || {
+            keep(template::best_match(&shifted, &patch, &to))
+        }),
     ));
 
     let json = format!(

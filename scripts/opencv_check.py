@@ -280,6 +280,10 @@ def check_scores(camsim, scene, work, tasks, threads):
             failures += 1
         else:
             verdict = "ok"
+            if gap < 0:
+                verdict = "ok (below, within 2 SE)"
+                known.append(f"BELOW OPENCV (within 2 SE, not significant on this data): {t} camsim {vc:.4g} "
+                             f"vs OpenCV {vo:.4g} ({name}), gap {gap:+.4g}")
             if t in KNOWN_GAPS:
                 known.append(f"KNOWN GAP closed: {t} camsim {vc:.4g} vs OpenCV {vo:.4g}: remove it from KNOWN_GAPS")
         metric = name if name == name_o else f"{name} / {name_o} (names differ)"

@@ -2,7 +2,9 @@
 # The test command of the README: builds camsim and runs every Rust test in the `ci` profile
 # (release optimisation without LTO: quick statistical tests, a short build), then the
 # external Mitsuba 3 check (scenes/mitsuba/*.toml through `camsim export-mitsuba`, ~1.5 min on
-# 2 cores) and the ground-truth format checks in a Python venv that this script creates and fills from
+# 2 cores), the ground-truth format checks and the OpenCV cross-check (scripts/opencv_check.py:
+# camsim's filters against cv2's, and `camsim eval` of camsim's detectors against OpenCV's on
+# scenes/eval.toml) in a Python venv that this script creates and fills from
 # scripts/requirements.txt on first use.
 #
 # Environment: CAMSIM_SKIP_PYTHON=1 skips the Python checks (for a machine without Python).
@@ -36,3 +38,6 @@ echo "== Mitsuba 3 cross-check"
 
 echo "== Ground-truth files through second readers (OpenEXR, pypng, pycocotools)"
 .venv/bin/python scripts/truth_check.py --camsim target/ci/camsim
+
+echo "== OpenCV cross-check: filters value by value, detectors' scores side by side"
+.venv/bin/python scripts/opencv_check.py --camsim target/ci/camsim

@@ -1,8 +1,9 @@
 //! # camsim
 //!
 //! A physically based camera and ground-truth simulator for computer vision: scenes from
-//! TOML files, OBJ and glTF, a BVH path tracer (obvhs) with photometric lights, and (in
-//! later modules) the camera, the image sensor, ground truth and vision metrics.
+//! TOML files, OBJ and glTF, a BVH path tracer (obvhs) with photometric lights, the physical
+//! camera and image sensor, exact ground truth, the classical vision algorithms
+//! ([`vision`]) and their scoring against that truth ([`metrics`], [`eval`]).
 //!
 //! ## Conventions (used everywhere, never deviated from)
 //!
@@ -28,7 +29,10 @@
 //!
 //! `scene::load(path) -> Scene` -> `accel::Bvh::build(&scene.geometry)` ->
 //! `camera.generate_ray(pixel)` -> `integrator::path::PathTracer::render(...) -> Film`
-//! (scene radiance in nits, with per-pixel variance) -> `image::io` (EXR, PNG).
+//! (scene radiance in nits, with per-pixel variance) -> `image::io` (EXR, PNG); beside it
+//! `integrator::truth` -> `dataset::bundle` (the frame's truth files). Then
+//! `vision::gray::GrayImage::from_rgb8(image.png)` -> `vision::*` (detections) ->
+//! `metrics::*(detections, truth)` -> `eval::report` (JSON, Markdown, plots, overlays).
 
 pub mod accel;
 pub mod camera;

@@ -168,6 +168,24 @@ impl Transform {
     }
 }
 
+/// Area of the intersection of two circles of radii `r1`, `r2` whose centres are `d` apart
+/// (the lens formula), in the square of their length unit; 0 for non-finite input.
+pub fn circle_intersection_area(d: f64, r1: f64, r2: f64) -> f64 {
+    let (r1, r2) = (r1.max(0.0), r2.max(0.0));
+    if !(d.is_finite() && r1.is_finite() && r2.is_finite()) || d >= r1 + r2 {
+        return 0.0;
+    }
+    if d <= (r1 - r2).abs() {
+        return std::f64::consts::PI * r1.min(r2).powi(2);
+    }
+    let a1 = r1 * r1 * ((d * d + r1 * r1 - r2 * r2) / (2.0 * d * r1)).clamp(-1.0, 1.0).acos();
+    let a2 = r2 * r2 * ((d * d + r2 * r2 - r1 * r1) / (2.0 * d * r2)).clamp(-1.0, 1.0).acos();
+    let k = ((-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2))
+        .max(0.0)
+        .sqrt();
+    a1 + a2 - 0.5 * k
+}
+
 /// True on x86-64 CPUs with the x86-64-v3 features the hot loops have a second copy for
 /// (AVX2, FMA, BMI1/2, LZCNT; most made since 2013); checked once, then cached.
 pub fn has_x86_64_v3() -> bool {

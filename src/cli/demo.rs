@@ -163,7 +163,12 @@ pub fn run(args: &DemoArgs) -> Result<()> {
             task.name(),
             r.headline.name,
             r.headline.value,
-            r.table.first().map(|(k, v)| format!("{k}: {v}")).unwrap_or_default(),
+            r.table
+                .iter()
+                .find(|(k, _)| k.contains("3 px"))
+                .or(r.table.first())
+                .map(|(k, v)| format!("{k}: {v}"))
+                .unwrap_or_default(),
             eval_out.display()
         );
     }

@@ -104,10 +104,6 @@ fn box_corners(b: [f32; 4]) -> [(f64, f64); 4] {
     [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
 }
 
-fn to_rows(h: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    *h
-}
-
 /// Scores matches (`homography == false`) or homographies over the pairs of `dataset`.
 pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homography: bool) -> Result<TaskReport> {
     let pairs = dataset.pairs();
@@ -223,9 +219,7 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
                     }
                     (None, None) => None,
                 };
-                let error = estimate
-                    .as_ref()
-                    .and_then(|h| corner_error_px(&to_rows(h), &truth, &corners));
+                let error = estimate.as_ref().and_then(|h| corner_error_px(h, &truth, &corners));
                 corner_errors.push(error);
                 if let Some(ov) = overlay.as_mut() {
                     let draw = |ov: &mut Overlay, h: &[[f64; 3]; 3], color| {

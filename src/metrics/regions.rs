@@ -20,23 +20,7 @@ pub struct Circle {
 
 /// Area of the intersection of two circles, square pixels (exact, the lens formula).
 pub fn intersection_area(a: Circle, b: Circle) -> f64 {
-    let d = (a.x - b.x).hypot(a.y - b.y);
-    let (r1, r2) = (a.radius_px.max(0.0), b.radius_px.max(0.0));
-    if !(d.is_finite() && r1.is_finite() && r2.is_finite()) {
-        return 0.0;
-    }
-    if d >= r1 + r2 {
-        return 0.0;
-    }
-    if d <= (r1 - r2).abs() {
-        return std::f64::consts::PI * r1.min(r2).powi(2);
-    }
-    let a1 = r1 * r1 * ((d * d + r1 * r1 - r2 * r2) / (2.0 * d * r1)).clamp(-1.0, 1.0).acos();
-    let a2 = r2 * r2 * ((d * d + r2 * r2 - r1 * r1) / (2.0 * d * r2)).clamp(-1.0, 1.0).acos();
-    let k = ((-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2))
-        .max(0.0)
-        .sqrt();
-    a1 + a2 - 0.5 * k
+    crate::math::circle_intersection_area((a.x - b.x).hypot(a.y - b.y), a.radius_px, b.radius_px)
 }
 
 /// Intersection over union of two circles, in `[0, 1]` (0 for degenerate circles).

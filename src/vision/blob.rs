@@ -75,6 +75,11 @@ pub struct BlobOptions {
     /// Least `|response|` of a blob, in grey levels (`[0, 1]` scale): a disc of contrast `c`
     /// responds `0.736 c`. Default 0.2 (scikit-image's `blob_log`).
     pub threshold: f32,
+    /// Overlap pruning: a blob whose circle (radius `sigma sqrt 2`) shares more than this
+    /// fraction of the smaller circle's area with a stronger blob's is dropped (scikit-image's
+    /// `overlap`, default 0.5; it keeps the larger blob, this keeps the stronger). `>= 1`
+    /// keeps every extremum.
+    pub overlap: f32,
     /// What the filters read outside the image. Default reflect-101.
     pub border: Border,
 }
@@ -87,6 +92,7 @@ impl Default for BlobOptions {
             sigma_max_px: 32.0,
             scales_per_octave: 4,
             threshold: 0.2,
+            overlap: 0.5,
             border: Border::Reflect101,
         }
     }
@@ -236,7 +242,32 @@ pub fn detect_blobs(image: &GrayImage, options: &BlobOptions) -> Vec<Blob> {
         })
         .collect();
     blobs.sort_by(|a, b| b.response.abs().total_cmp(&a.response.abs()));
-    blobs
+    prune_overlapping(blobs, options.overlap)
+}
+
+/// Greedy suppression, strongest first: drops each blob whose circle overlaps a kept one by
+/// more than `overlap` of the smaller circle's area.
+fn prune_overlapping(blobs: Vec<Blob>, overlap: f32) -> Vec<Blob> {
+    if overlap.is_nan() || overlap >= 1.0 {
+        return blobs;
+    }
+    let mut kept: Vec<Blob> = Vec::with_capacity(blobs.len());
+    for b in blobs {
+        let clash = kept.iter().any(|k| {
+            let smaller = std::f32::consts::PI * k.radius_px.min(b.radius_px).powi(2);
+            smaller > 0.0 && circle_intersection(k, &b) > overlap * smaller
+        });
+        if !clash {
+            kept.push(b);
+        }
+    }
+    kept
+}
+
+/// Area of the intersection of two blobs' circles, square pixels (the lens formula).
+fn circle_intersection(a: &Blob, b: &Blob) -> f32 {
+    let d = (a.x - b.x).hypot(a.y - b.y) as f64;
+    crate::math::circle_intersection_area(d, a.radius_px as f64, b.radius_px as f64) as f32
 }
 
 /// Whether `|here(x, y)|` beats its 26 neighbours: strictly those after it in (scale, y, x)
@@ -299,6 +330,26 @@ fn refine(below: &GrayImage, here: &GrayImage, above: &GrayImage, x: usize, y: u
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pruning_keeps_the_stronger_of_two_overlapping_blobs_and_distant_ones() {
+        let b = |x: f32, r: f32, response: f32| Blob {
+            x,
+            y: 0.0,
+            sigma_px: r / std::f32::consts::SQRT_2,
+            radius_px: r,
+            response,
+            polarity: Polarity::Bright,
+        };
+        // Radius 10 and 6, 3 px apart: the smaller lies wholly inside; radius 5 at 40 px: apart.
+        let blobs = vec![b(0.0, 10.0, -0.9), b(3.0, 6.0, -0.5), b(40.0, 5.0, -0.3)];
+        let kept = prune_overlapping(blobs.clone(), 0.5);
+        assert_eq!(kept.iter().map(|k| k.x).collect::<Vec<_>>(), vec![0.0, 40.0]);
+        assert_eq!(prune_overlapping(blobs, 1.0).len(), 3);
+        // Two unit circles one radius apart share 2 pi / 3 - sqrt 3 / 2 = 1.228 (39 % of pi).
+        let lens = circle_intersection(&b(0.0, 1.0, 1.0), &b(1.0, 1.0, 1.0));
+        assert!((lens - (2.0 * std::f32::consts::PI / 3.0 - 3f32.sqrt() / 2.0)).abs() < 1e-5);
+    }
 
     /// A mid-grey image with an anti-aliased bright disc (grey 1) and dark disc (grey 0) of radius
     /// `r`, centres at sub-pixel positions; 8x8 supersampling per pixel (area error ~1/64 px^2

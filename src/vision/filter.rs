@@ -105,15 +105,93 @@ pub fn convolve(image: &GrayImage, kernel: &Kernel, border: Border) -> GrayImage
 
 /// Correlates with the separable kernel `column ⊗ row`: `row` along x first, then `column`
 /// along y (OpenCV `sepFilter2D`). Equal to [`correlate`] with [`Kernel::outer`] up to
-/// rounding, at `O(n)` instead of `O(n^2)` operations per pixel.
+/// rounding, at `O(n)` instead of `O(n^2)` operations per pixel. Both kernels must have odd
+/// lengths (panics otherwise: a programming error).
 pub fn correlate_separable(image: &GrayImage, row: &[f32], column: &[f32], border: Border) -> GrayImage {
-    let horizontal = correlate(image, &Kernel::from_rows(&[row]), border);
-    let column_kernel = Kernel {
-        width: 1,
-        height: column.len(),
-        data: column.to_vec(),
+    assert!(row.len() % 2 == 1 && column.len() % 2 == 1, "kernel sizes must be odd");
+    let horizontal = correlate_rows(image, row, border);
+    // Outside the image the row pass of a constant `c` is `c * sum(row)`.
+    let inner = match border {
+        Border::Constant(c) => Border::Constant(c * row.iter().sum::<f32>()),
+        other => other,
     };
-    correlate(&horizontal, &column_kernel, border)
+    correlate_columns(&horizontal, column, inner)
+}
+
+/// Rows per rayon task of the separable passes: enough work per task to hide the scheduling.
+const ROWS_PER_TASK: usize = 8;
+
+/// Correlates every row with the 1D kernel `k` (centred), reading outside through `border`.
+/// Each row is copied once into a padded scratch row; the kernel then runs as `k.len()`
+/// multiply-adds over contiguous slices, which the compiler vectorises.
+pub fn correlate_rows(image: &GrayImage, k: &[f32], border: Border) -> GrayImage {
+    let (w, h) = (image.width, image.height);
+    let mut out = GrayImage::new(w, h);
+    if w == 0 || h == 0 {
+        return out;
+    }
+    let r = k.len() / 2;
+    let constant = if let Border::Constant(c) = border { c } else { 0.0 };
+    let left: Vec<Option<usize>> = (0..r).map(|i| border.index(i as isize - r as isize, w)).collect();
+    let right: Vec<Option<usize>> = (0..r).map(|i| border.index((w + i) as isize, w)).collect();
+    out.data
+        .par_chunks_mut(w * ROWS_PER_TASK)
+        .zip(image.data.par_chunks(w * ROWS_PER_TASK))
+        .for_each_init(
+            || vec![0.0f32; w + 2 * r],
+            |buf, (out_rows, src_rows)| {
+                for (o, src) in out_rows.chunks_exact_mut(w).zip(src_rows.chunks_exact(w)) {
+                    buf[r..r + w].copy_from_slice(src);
+                    for (i, c) in left.iter().enumerate() {
+                        buf[i] = c.map_or(constant, |c| src[c]);
+                    }
+                    for (i, c) in right.iter().enumerate() {
+                        buf[r + w + i] = c.map_or(constant, |c| src[c]);
+                    }
+                    for (j, &kj) in k.iter().enumerate() {
+                        for (o, s) in o.iter_mut().zip(&buf[j..j + w]) {
+                            *o += kj * s;
+                        }
+                    }
+                }
+            },
+        );
+    out
+}
+
+/// Correlates every column with the 1D kernel `k` (centred), reading outside through
+/// `border`: each output row is a weighted sum of whole source rows.
+pub fn correlate_columns(image: &GrayImage, k: &[f32], border: Border) -> GrayImage {
+    let (w, h) = (image.width, image.height);
+    let mut out = GrayImage::new(w, h);
+    if w == 0 || h == 0 {
+        return out;
+    }
+    let r = k.len() / 2;
+    let constant = if let Border::Constant(c) = border { c } else { 0.0 };
+    out.data
+        .par_chunks_mut(w * ROWS_PER_TASK)
+        .enumerate()
+        .for_each(|(task, out_rows)| {
+            for (dy, o) in out_rows.chunks_exact_mut(w).enumerate() {
+                let y = task * ROWS_PER_TASK + dy;
+                let mut outside = 0.0;
+                for (j, &kj) in k.iter().enumerate() {
+                    match border.index(y as isize + j as isize - r as isize, h) {
+                        Some(sy) => {
+                            for (o, s) in o.iter_mut().zip(image.row(sy)) {
+                                *o += kj * s;
+                            }
+                        }
+                        None => outside += kj * constant,
+                    }
+                }
+                if outside != 0.0 {
+                    o.iter_mut().for_each(|v| *v += outside);
+                }
+            }
+        });
+    out
 }
 
 /// The kernel radius camsim uses for a Gaussian of standard deviation `sigma_px`:
@@ -152,10 +230,46 @@ pub fn box_filter(image: &GrayImage, radius: usize, border: Border) -> GrayImage
 
 /// Sobel derivatives `(gx, gy)`: correlation with `[[-1, 0, 1], [-2, 0, 2], [-1, 0, 1]]` and
 /// its transpose (OpenCV `Sobel(dx = 1)` and `Sobel(dy = 1)` with `ksize = 3`), in grey levels
-/// per pixel times 8 (the kernel's unnormalised gain).
+/// per pixel times 8 (the kernel's unnormalised gain). One pass: per row, the column sums
+/// `r0 + 2 r1 + r2` and differences `r2 - r0` of the three source rows, then
+/// `gx = s[x + 1] - s[x - 1]` and `gy = d[x - 1] + 2 d[x] + d[x + 1]`.
 pub fn sobel(image: &GrayImage, border: Border) -> (GrayImage, GrayImage) {
-    let gx = correlate_separable(image, &[-1.0, 0.0, 1.0], &[1.0, 2.0, 1.0], border);
-    let gy = correlate_separable(image, &[1.0, 2.0, 1.0], &[-1.0, 0.0, 1.0], border);
+    let (w, h) = (image.width, image.height);
+    let (mut gx, mut gy) = (GrayImage::new(w, h), GrayImage::new(w, h));
+    if w == 0 || h == 0 {
+        return (gx, gy);
+    }
+    let constant = if let Border::Constant(c) = border { c } else { 0.0 };
+    let constant_row = vec![constant; w];
+    let row = |y: isize| border.index(y, h).map_or(&constant_row[..], |y| image.row(y));
+    let (left, right) = (border.index(-1, w), border.index(w as isize, w));
+    gx.data
+        .par_chunks_mut(w * ROWS_PER_TASK)
+        .zip(gy.data.par_chunks_mut(w * ROWS_PER_TASK))
+        .enumerate()
+        .for_each_init(
+            || (vec![0.0f32; w + 2], vec![0.0f32; w + 2]),
+            |(sum, diff), (task, (gx_rows, gy_rows))| {
+                for (dy, (ox, oy)) in gx_rows.chunks_exact_mut(w).zip(gy_rows.chunks_exact_mut(w)).enumerate() {
+                    let y = (task * ROWS_PER_TASK + dy) as isize;
+                    let (r0, r1, r2) = (row(y - 1), row(y), row(y + 1));
+                    for x in 0..w {
+                        sum[x + 1] = r0[x] + 2.0 * r1[x] + r2[x];
+                        diff[x + 1] = r2[x] - r0[x];
+                    }
+                    // The padding columns: the same sums of the border-mapped columns.
+                    let at = |c: Option<usize>| {
+                        c.map_or((4.0 * constant, 0.0), |c| (r0[c] + 2.0 * r1[c] + r2[c], r2[c] - r0[c]))
+                    };
+                    (sum[0], diff[0]) = at(left);
+                    (sum[w + 1], diff[w + 1]) = at(right);
+                    for x in 0..w {
+                        ox[x] = sum[x + 2] - sum[x];
+                        oy[x] = diff[x] + 2.0 * diff[x + 1] + diff[x + 2];
+                    }
+                }
+            },
+        );
     (gx, gy)
 }
 
@@ -289,6 +403,46 @@ mod tests {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f32::max);
         assert!(worst < 1e-5, "separable vs 2D: {worst}");
+    }
+
+    #[test]
+    fn one_pass_sobel_equals_the_two_kernels_for_every_border_mode() {
+        let img = GrayImage::from_fn(7, 5, |x, y| ((x * 5 + y * 3) % 7) as f32 + 0.1 * (x * y) as f32);
+        let kx = Kernel::from_rows(&[&[-1.0, 0.0, 1.0], &[-2.0, 0.0, 2.0], &[-1.0, 0.0, 1.0]]);
+        let ky = Kernel::from_rows(&[&[-1.0, -2.0, -1.0], &[0.0, 0.0, 0.0], &[1.0, 2.0, 1.0]]);
+        for border in [
+            Border::Reflect101,
+            Border::Reflect,
+            Border::Replicate,
+            Border::Wrap,
+            Border::Constant(0.7),
+        ] {
+            let (gx, gy) = sobel(&img, border);
+            let (ex, ey) = (correlate(&img, &kx, border), correlate(&img, &ky, border));
+            for (a, b) in gx.data.iter().zip(&ex.data).chain(gy.data.iter().zip(&ey.data)) {
+                assert!((a - b).abs() < 1e-4, "{border:?}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn separable_passes_equal_the_2d_correlation_for_every_border_mode() {
+        // An asymmetric kernel wider than the image's height, so the columns read far outside.
+        let img = GrayImage::from_fn(9, 4, |x, y| ((x * 5 + y * 3) % 7) as f32 - 2.0);
+        let (row, column) = ([0.5, -1.0, 2.0, 0.25, 1.5], [1.0, 0.0, -2.0, 3.0, 0.5, 0.0, 1.0]);
+        for border in [
+            Border::Reflect101,
+            Border::Reflect,
+            Border::Replicate,
+            Border::Wrap,
+            Border::Constant(0.7),
+        ] {
+            let full = correlate(&img, &Kernel::outer(&column, &row), border);
+            let sep = correlate_separable(&img, &row, &column, border);
+            for (a, b) in full.data.iter().zip(&sep.data) {
+                assert!((a - b).abs() < 1e-4, "{border:?}: {a} vs {b}");
+            }
+        }
     }
 
     #[test]
