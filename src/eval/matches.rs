@@ -25,7 +25,7 @@ use super::{EvalOptions, progress, source};
 use crate::error::Result;
 use crate::metrics::geometry::{
     HomographyAccuracyOptions, MatchEvalOptions, MatchScore, apply_homography, corner_error_px, homography_accuracy,
-    inlier_precision_recall, match_precision_recall,
+    inlier_precision_recall, match_precision_recall, seed_summary,
 };
 use crate::metrics::pr::PrCounts;
 use crate::report::overlay::{FALSE_ALARM, HIT, Overlay, TRUTH};
@@ -34,6 +34,9 @@ use crate::vision::fit::Homography;
 use crate::vision::matching::{MatchOptions, match_descriptors};
 use crate::vision::ransac::{PointMatch, RansacOptions, ransac};
 use crate::vision::sift::{SiftOptions, sift};
+
+/// RANSAC is rerun with this many seeds per case for its success rate.
+pub const SEEDS: u64 = 20;
 
 /// Keypoints of both frames and matches as index pairs into them.
 struct PairMatches {
@@ -114,6 +117,7 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
     let mut corner_errors: Vec<Option<f64>> = Vec::new();
     let mut inliers = PrCounts::default();
     let mut ransac_iterations = Vec::new();
+    let mut seed_errors: Vec<Option<f64>> = Vec::new();
     let mut files = Vec::new();
     let mut notes = Vec::new();
     let mut missing = 0;
@@ -215,6 +219,18 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
                             }
                             ransac_iterations.push((r.iterations, r.required_iterations));
                         }
+                        // RANSAC's success rate over seeds on this case: an estimate within
+                        // 3 px mean corner error.
+                        for seed in 1..=SEEDS {
+                            let options = RansacOptions {
+                                threshold: 3.0,
+                                seed,
+                                ..Default::default()
+                            };
+                            let e = ransac::<Homography>(&data, &options)
+                                .and_then(|r| corner_error_px(&r.model.0, &truth, &corners));
+                            seed_errors.push(e);
+                        }
                         result.map(|r| r.model.0)
                     }
                     (None, None) => None,
@@ -274,10 +290,28 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
             "mean / median corner error (px)".into(),
             format!("{} / {}", fmt3(acc.mean_error_px), fmt3(acc.median_error_px)),
         ));
+        let seeds = seed_summary(&seed_errors, 3.0);
+        let (run, required): (Vec<f64>, Vec<f64>) =
+            ransac_iterations.iter().map(|&(a, b)| (a as f64, b as f64)).unzip();
+        let mean = |v: &[f64]| {
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
         if options.predictions.is_none() {
             table.push((
                 "RANSAC inlier precision / recall vs truth inliers".into(),
                 format!("{} / {}", fmt3(inliers.precision()), fmt3(inliers.recall())),
+            ));
+            table.push((
+                format!("RANSAC success rate over {SEEDS} seeds per case (<= 3 px)"),
+                fmt3(seeds.success_rate),
+            ));
+            table.push((
+                "RANSAC iterations run / N = log(1-p) / log(1-(1-e)^4) at the final e, mean".into(),
+                format!("{:.1} / {:.1}", mean(&run), mean(&required)),
             ));
         }
         if acc.pairs == 0 {
@@ -286,10 +320,11 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
                     .into(),
             );
         }
+        // On the log axis, errors below 0.001 px are drawn at 0.001 px.
         let errs: Vec<(f64, f64)> = corner_errors
             .iter()
             .enumerate()
-            .filter_map(|(i, e)| e.map(|e| (i as f64, e)))
+            .filter_map(|(i, e)| e.map(|e| (i as f64, e.max(1e-3))))
             .collect();
         if !errs.is_empty() {
             plot_png(
@@ -325,7 +360,8 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
             "mean_error_px": acc.mean_error_px, "median_error_px": acc.median_error_px,
             "corner_errors_px": corner_errors,
             "ransac": {"inlier_precision": inliers.precision(), "inlier_recall": inliers.recall(),
-                       "iterations_run_and_required": ransac_iterations},
+                       "iterations_run_and_required": ransac_iterations,
+                       "seeds_per_case": SEEDS, "success_rate": seeds.success_rate, "successes": seeds.successes, "runs": seeds.runs},
         });
     } else {
         let precision = if total.matches > 0 {
