@@ -446,6 +446,80 @@ mod tests {
     }
 
     #[test]
+    fn gaussian_of_sigma_twice_is_one_gaussian_of_sigma_sqrt_2() {
+        // The course's property (definition 2.6), on an impulse, whose blur is the kernel
+        // itself. Both sides use kernels cut at ceil(3 sigma) and renormalised, which drops up
+        // to 0.27 % of each axis's mass and reshapes the result by up to 0.33 % of its peak
+        // (computed for sigma = 1 ... 3): the bound is 0.5 % of the peak.
+        for sigma in [1.0f32, 2.0, 3.0] {
+            let mut impulse = GrayImage::new(61, 61);
+            impulse.set(30, 30, 1.0);
+            let twice = gaussian_blur(
+                &gaussian_blur(&impulse, sigma, Border::Constant(0.0)),
+                sigma,
+                Border::Constant(0.0),
+            );
+            let once = gaussian_blur(&impulse, sigma * std::f32::consts::SQRT_2, Border::Constant(0.0));
+            let peak = once.get(30, 30);
+            let worst = twice
+                .data
+                .iter()
+                .zip(&once.data)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f32::max);
+            assert!(worst <= 0.005 * peak, "sigma {sigma}: {worst} vs peak {peak}");
+            // The variance adds: 2 sigma^2 (less the truncation's 2.7 %) along each axis.
+            let var: f32 = (0..61)
+                .map(|x| twice.get(x, 30) * (x as f32 - 30.0).powi(2))
+                .sum::<f32>()
+                / (0..61).map(|x| twice.get(x, 30)).sum::<f32>();
+            assert!(
+                (var / (2.0 * sigma * sigma) - 1.0).abs() < 0.03,
+                "sigma {sigma}: variance {var}"
+            );
+        }
+    }
+
+    #[test]
+    fn linear_filters_are_linear_and_shift_invariant() {
+        let f1 = GrayImage::from_fn(20, 16, |x, y| ((x * 7 + y * 3) % 11) as f32 / 10.0);
+        let f2 = GrayImage::from_fn(20, 16, |x, y| ((x * x + 5 * y) % 13) as f32 / 12.0);
+        let k = Kernel::from_rows(&[&[0.5, -1.0, 0.25], &[2.0, 0.0, -0.5], &[0.1, 0.3, 1.0]]);
+        let (a, b) = (0.7f32, -1.3f32);
+        let combo = GrayImage::from_vec(
+            20,
+            16,
+            f1.data.iter().zip(&f2.data).map(|(p, q)| a * p + b * q).collect(),
+        );
+        for border in [Border::Reflect101, Border::Wrap, Border::Constant(0.0)] {
+            let lhs = correlate(&combo, &k, border);
+            let (g1, g2) = (correlate(&f1, &k, border), correlate(&f2, &k, border));
+            for ((l, p), q) in lhs.data.iter().zip(&g1.data).zip(&g2.data) {
+                assert!((l - (a * p + b * q)).abs() < 1e-5, "{border:?}: linearity");
+            }
+        }
+        // Shift invariance: with a wrapped border, filtering a cyclically shifted image is the
+        // shifted filtered image, exactly (the same sums in the same order).
+        let shift = |img: &GrayImage, dx: usize, dy: usize| {
+            GrayImage::from_fn(img.width, img.height, |x, y| {
+                img.get((x + img.width - dx) % img.width, (y + img.height - dy) % img.height)
+            })
+        };
+        for filtered in [
+            |i: &GrayImage| gaussian_blur(i, 1.3, Border::Wrap),
+            |i: &GrayImage| sobel(i, Border::Wrap).0,
+            |i: &GrayImage| box_filter(i, 2, Border::Wrap),
+        ] {
+            let a = filtered(&shift(&f1, 5, 3));
+            let b = shift(&filtered(&f1), 5, 3);
+            assert_eq!(a.data, b.data);
+        }
+        let a = convolve(&shift(&f1, 4, 7), &k, Border::Wrap);
+        let b = shift(&convolve(&f1, &k, Border::Wrap), 4, 7);
+        assert!(a.data.iter().zip(&b.data).all(|(p, q)| (p - q).abs() < 1e-6));
+    }
+
+    #[test]
     fn gaussian_kernel_is_normalised_and_has_the_right_variance() {
         let k = gaussian_kernel(2.0, 12);
         let sum: f32 = k.iter().sum();
