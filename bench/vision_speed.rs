@@ -97,6 +97,27 @@ fn main() {
         "canny",
         median_seconds("canny", runs, &mut || keep(canny::canny(&image, &co))),
     ));
+    // Canny's stages, to see where its time goes.
+    let (cgx, cgy) = canny::gaussian_gradient(&image, co.sigma_px, b);
+    ops.push((
+        "canny_gradient",
+        median_seconds("canny_gradient", runs, &mut || {
+            keep(canny::gaussian_gradient(&image, co.sigma_px, b))
+        }),
+    ));
+    ops.push((
+        "canny_nms",
+        median_seconds("canny_nms", runs, &mut || {
+            keep(canny::non_maximum_suppression(&cgx, &cgy))
+        }),
+    ));
+    let soft = canny::non_maximum_suppression(&cgx, &cgy);
+    ops.push((
+        "canny_hysteresis",
+        median_seconds("canny_hysteresis", runs, &mut || {
+            keep(canny::hysteresis(&soft, co.low_threshold, co.high_threshold))
+        }),
+    ));
     let ho = harris::HarrisOptions::default();
     ops.push((
         "harris",

@@ -101,7 +101,7 @@ pub fn non_maximum_suppression(gx: &GrayImage, gy: &GrayImage) -> GrayImage {
     assert!(gx.width == gy.width && gx.height == gy.height, "gradient sizes differ");
     let mut out = GrayImage::new(gx.width, gx.height);
     let mut magnitude = vec![0.0; gx.data.len()];
-    nms_into(gx, gy, &mut magnitude, &mut out.data);
+    nms_into(gx, gy, &mut magnitude, &mut out.data, 0.0);
     out
 }
 
@@ -119,7 +119,7 @@ pub fn hysteresis(soft: &GrayImage, low_threshold: f32, high_threshold: f32) -> 
 /// pixel, 0 off the edges, before any threshold; threshold it at several levels for
 /// precision/recall sweeps (as the BSDS benchmark does). Empty image: empty result.
 pub fn canny_soft(image: &GrayImage, options: &CannyOptions) -> GrayImage {
-    canny_parts(image, options).0
+    canny_parts(image, options, 0.0).0
 }
 
 /// Canny edges: a 0/1 image of the same size, 1.0 on edge pixels, 0.0 elsewhere. Edges are one
@@ -128,7 +128,14 @@ pub fn canny_soft(image: &GrayImage, options: &CannyOptions) -> GrayImage {
 /// `edges.data.iter().map(|&v| v > 0.5)`. Never panics: an empty image gives an empty image;
 /// NaN pixels or thresholds give no edges there.
 pub fn canny(image: &GrayImage, options: &CannyOptions) -> GrayImage {
-    let (soft, mut magnitude, mut out) = canny_parts(image, options);
+    // With absolute thresholds, pixels below the low one can never be edges.
+    let min_kept = if options.use_quantiles {
+        0.0
+    } else {
+        let low = options.low_threshold.min(options.high_threshold);
+        if low.is_nan() { 0.0 } else { low }
+    };
+    let (soft, mut magnitude, mut out) = canny_parts(image, options, min_kept);
     let (low, high) = if options.use_quantiles {
         (
             quantile(&mut magnitude, options.low_threshold),
@@ -142,8 +149,10 @@ pub fn canny(image: &GrayImage, options: &CannyOptions) -> GrayImage {
 }
 
 /// The soft map, the unthinned magnitude and a spare image buffer (four image-sized buffers in
-/// all: allocation dominates at this speed).
-fn canny_parts(image: &GrayImage, options: &CannyOptions) -> (GrayImage, Vec<f32>, GrayImage) {
+/// all: allocation dominates at this speed). The gradient, its magnitude and the suppressed map; pixels whose magnitude is below
+/// `min_kept` are left out of the map (0) without the non-maximum test, which is what a
+/// later hysteresis at that low threshold would make of them anyway.
+fn canny_parts(image: &GrayImage, options: &CannyOptions, min_kept: f32) -> (GrayImage, Vec<f32>, GrayImage) {
     let (mut gx, mut gy) = (
         GrayImage::new(image.width, image.height),
         GrayImage::new(image.width, image.height),
@@ -158,7 +167,7 @@ fn canny_parts(image: &GrayImage, options: &CannyOptions) -> (GrayImage, Vec<f32
         &mut scratch,
     );
     let mut soft = GrayImage::new(image.width, image.height);
-    nms_into(&gx, &gy, &mut scratch, &mut soft.data);
+    nms_into(&gx, &gy, &mut scratch, &mut soft.data, min_kept);
     (soft, scratch, gx)
 }
 
@@ -210,7 +219,7 @@ fn gradient_into(
 }
 
 /// Writes the magnitude into `magnitude` and the suppressed map into `out` (every pixel).
-fn nms_into(gx: &GrayImage, gy: &GrayImage, magnitude: &mut [f32], out: &mut [f32]) {
+fn nms_into(gx: &GrayImage, gy: &GrayImage, magnitude: &mut [f32], out: &mut [f32], min_kept: f32) {
     let (w, h) = (gx.width, gx.height);
     magnitude
         .par_iter_mut()
@@ -228,7 +237,8 @@ fn nms_into(gx: &GrayImage, gy: &GrayImage, magnitude: &mut [f32], out: &mut [f3
             let (dx, dy) = (gx_row[x], gy_row[x]);
             let i = base + x;
             let here = magnitude[i];
-            if here.is_nan() || here <= 0.0 {
+            // False for NaN too.
+            if !(here > 0.0 && here >= min_kept) {
                 continue;
             }
             // The neighbours along the gradient ray: one step to the next column (or row,
@@ -662,6 +672,26 @@ pub(crate) mod tests {
         // Swapped thresholds mean the same; a low threshold of 0 does not make zeros edges.
         assert_eq!(hysteresis(&soft, 0.5, 0.2).data, expected);
         assert_eq!(hysteresis(&soft, 0.0, 0.5).data[3 * 6..].iter().sum::<f32>(), 0.0);
+    }
+
+    #[test]
+    fn canny_is_hysteresis_of_the_soft_map_exactly() {
+        // canny() skips the suppression test below the low threshold; the result must be
+        // the hysteresis of the full soft map, pixel for pixel, on a noisy disc.
+        let noise = normal_samples(80 * 70, 7);
+        let img = GrayImage::from_fn(80, 70, |x, y| {
+            let d = ((x as f32 - 41.3).powi(2) + (y as f32 - 33.8).powi(2)).sqrt();
+            0.3 + 0.4 * (20.5 - d).clamp(0.0, 1.0) + 0.03 * noise[y * 80 + x]
+        });
+        for (low, high) in [(0.05, 0.1), (0.02, 0.06), (0.1, 0.05)] {
+            let options = CannyOptions {
+                low_threshold: low,
+                high_threshold: high,
+                ..Default::default()
+            };
+            let reference = hysteresis(&canny_soft(&img, &options), low, high);
+            assert_eq!(canny(&img, &options).data, reference.data, "thresholds {low}, {high}");
+        }
     }
 
     #[test]
