@@ -59,11 +59,49 @@ impl EvalDataset {
     /// Index pairs `(k, k + 1)` of consecutive frames in the same folder, in key order.
     pub fn pairs(&self) -> Vec<(usize, usize)> {
         (1..self.frames.len())
-            .filter(|&i| self.frames[i - 1].dir.parent() == self.frames[i].dir.parent())
+            .filter(|&i| self.follows(i))
             .map(|i| (i - 1, i))
             .collect()
     }
+
+    /// True when frame `i` is the next frame of frame `i - 1`'s sequence.
+    fn follows(&self, i: usize) -> bool {
+        i > 0 && self.frames[i - 1].dir.parent() == self.frames[i].dir.parent()
+    }
+
+    /// Loads every frame once, in key order, and hands it to `per_frame` (with its index),
+    /// which derives what the task keeps of it (detections, features); then, for each pair of
+    /// consecutive frames, hands both to `per_pair` (with the pair's index) along with what was
+    /// derived. Only the previous frame is kept, so a pairwise task reads and processes each
+    /// frame once, not once per pair it is in.
+    pub fn walk<T>(
+        &self,
+        mut per_frame: impl FnMut(usize, &EvalFrame, &FrameData) -> Result<T>,
+        mut per_pair: impl FnMut(usize, Visit<'_, T>, Visit<'_, T>) -> Result<()>,
+    ) -> Result<()> {
+        let mut previous: Option<(FrameData, T)> = None;
+        let mut pair = 0;
+        for (i, frame) in self.frames.iter().enumerate() {
+            let data = FrameData::load(frame)?;
+            let derived = per_frame(i, frame, &data)?;
+            if let Some((prev_data, prev_derived)) = &previous
+                && self.follows(i)
+            {
+                per_pair(
+                    pair,
+                    (&self.frames[i - 1], prev_data, prev_derived),
+                    (frame, &data, &derived),
+                )?;
+                pair += 1;
+            }
+            previous = Some((data, derived));
+        }
+        Ok(())
+    }
 }
+
+/// One side of a pair in [`EvalDataset::walk`]: the frame, its data, what was derived from it.
+pub type Visit<'a, T> = (&'a EvalFrame, &'a FrameData, &'a T);
 
 fn collect_frames(root: &Path, dir: &Path, out: &mut Vec<EvalFrame>, depth: usize) -> Result<()> {
     if depth > 8 {
@@ -236,10 +274,7 @@ impl FrameData {
 
     fn map_through(&self, flow: &(Vec<f32>, Vec<f32>), occlusion: &[u32], x: f32, y: f32) -> Option<(f32, f32)> {
         let (w, h) = (self.width, self.height);
-        if !self.in_image(x, y) {
-            return None;
-        }
-        let nearest = (y.round() as usize).min(h - 1) * w + (x.round() as usize).min(w - 1);
+        let nearest = self.nearest_pixel(x, y)?;
         if occlusion[nearest] != 0 {
             return None;
         }
@@ -287,10 +322,16 @@ impl FrameData {
             .collect()
     }
 
+    /// The index (`y * width + x`) of the pixel whose area holds `(x, y)`, or `None` outside
+    /// the image.
+    pub fn nearest_pixel(&self, x: f32, y: f32) -> Option<usize> {
+        self.in_image(x, y)
+            .then(|| (y.round() as usize).min(self.height - 1) * self.width + (x.round() as usize).min(self.width - 1))
+    }
+
     /// True when the pixel nearest to `(x, y)` is in `mask` (false outside the image).
     pub fn at(&self, mask: &[bool], x: f32, y: f32) -> bool {
-        self.in_image(x, y)
-            && mask[(y.round() as usize).min(self.height - 1) * self.width + (x.round() as usize).min(self.width - 1)]
+        self.nearest_pixel(x, y).is_some_and(|i| mask[i])
     }
 
     /// Every visible keypoint of every object, pixels.

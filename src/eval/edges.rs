@@ -15,7 +15,7 @@ use serde_json::json;
 use super::dataset::{EvalDataset, FrameData};
 use super::predictions::read_edge_png;
 use super::report::{Headline, TaskReport, fmt3};
-use super::{EvalOptions, progress, source};
+use super::{EvalOptions, overlay_file, progress, source};
 use crate::error::{Error, Result};
 use crate::metrics::edge_summary::aggregate_edges;
 use crate::metrics::edges::{CauseMask, EdgeBenchmarkOptions, correspond_pixels, evaluate_soft_edges, max_dist_px};
@@ -164,7 +164,7 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
             o.mask(&missed, MISS);
             o.mask(&false_alarm, FALSE_ALARM);
             o.mask(&c.pred_matched, HIT);
-            let name = format!("overlay_{}.png", key.replace('/', "_"));
+            let name = overlay_file(key);
             o.save(&out.join(&name))?;
             files.push(name);
         }

@@ -16,7 +16,7 @@ use serde_json::json;
 use super::dataset::{EvalDataset, FrameData};
 use super::predictions::{LinesFile, read_json};
 use super::report::{Headline, TaskReport, fmt3};
-use super::{EvalOptions, progress, source};
+use super::{EvalOptions, overlay_file, progress, source};
 use crate::error::Result;
 use crate::metrics::lines::{LineMatchOptions, PolarLine, evaluate_lines};
 use crate::metrics::pr::PrCounts;
@@ -119,7 +119,7 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
                     );
                 }
             }
-            let file = format!("overlay_{}.png", frame.key.replace('/', "_"));
+            let file = overlay_file(&frame.key);
             o.save(&out.join(&file))?;
             files.push(file);
         }

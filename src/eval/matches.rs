@@ -18,10 +18,10 @@ use std::path::Path;
 
 use serde_json::json;
 
-use super::dataset::{EvalDataset, FrameData};
+use super::dataset::{EvalDataset, EvalFrame, FrameData, Visit};
 use super::predictions::{HomographyFile, read_csv_columns, read_json};
 use super::report::{Headline, TaskReport, fmt3};
-use super::{EvalOptions, progress, source};
+use super::{EvalOptions, overlay_file, progress, source};
 use crate::error::Result;
 use crate::metrics::geometry::{
     HomographyAccuracyOptions, MatchEvalOptions, MatchScore, apply_homography, corner_error_px, homography_accuracy,
@@ -33,7 +33,7 @@ use crate::report::plot::{Scale, Series, plot_png};
 use crate::vision::fit::Homography;
 use crate::vision::matching::{MatchOptions, match_descriptors};
 use crate::vision::ransac::{PointMatch, RansacOptions, ransac};
-use crate::vision::sift::{SiftOptions, sift};
+use crate::vision::sift::{SiftFeature, SiftOptions, sift};
 
 /// RANSAC is rerun with this many seeds per case for its success rate.
 pub const SEEDS: u64 = 20;
@@ -45,10 +45,8 @@ struct PairMatches {
     matches: Vec<(usize, usize)>,
 }
 
-fn camsim_matches(a: &FrameData, b: &FrameData) -> PairMatches {
-    let options = SiftOptions::default();
-    let fa = sift(&a.gray, &options);
-    let fb = sift(&b.gray, &options);
+/// camsim's matches between two frames' SIFT features: nearest neighbours with the ratio test.
+fn camsim_matches(fa: &[SiftFeature], fb: &[SiftFeature]) -> PairMatches {
     let da: Vec<&[f32]> = fa.iter().map(|f| &f.descriptor[..]).collect();
     let db: Vec<&[f32]> = fb.iter().map(|f| &f.descriptor[..]).collect();
     let matches = match_descriptors(&da, &db, &MatchOptions::default());
@@ -121,12 +119,17 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
     let mut files = Vec::new();
     let mut notes = Vec::new();
     let mut missing = 0;
-    for (pi, &(a, b)) in pairs.iter().enumerate() {
-        let (fa, fb) = (&dataset.frames[a], &dataset.frames[b]);
-        let da = FrameData::load(fa)?;
-        let db = FrameData::load(fb)?;
+    // SIFT runs once per frame (camsim's own matcher only), not once per pair the frame is in.
+    let per_frame = |_: usize, _: &EvalFrame, data: &FrameData| -> Result<Vec<SiftFeature>> {
+        Ok(match options.predictions {
+            None => sift(&data.gray, &SiftOptions::default()),
+            Some(_) => Vec::new(),
+        })
+    };
+    type Side<'a> = Visit<'a, Vec<SiftFeature>>;
+    let per_pair = |pi: usize, (fa, da, sa): Side<'_>, (fb, db, sb): Side<'_>| -> Result<()> {
         let pm = match &options.predictions {
-            None => Some(camsim_matches(&da, &db)),
+            None => Some(camsim_matches(sa, sb)),
             Some(pred) if !homography => predicted_matches(pred, &fa.key, &fb.key)?,
             Some(_) => None,
         };
@@ -189,10 +192,8 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
                             .iter()
                             .map(|&(i, j)| (pm.keypoints_a[i], pm.keypoints_b[j]))
                             .filter(|(pa, _)| {
-                                da.in_image(pa.0, pa.1)
-                                    && da.instance_id[da.width * (pa.1.round() as usize).min(da.height - 1)
-                                        + (pa.0.round() as usize).min(da.width - 1)]
-                                        == o.instance_id
+                                da.nearest_pixel(pa.0, pa.1)
+                                    .is_some_and(|i| da.instance_id[i] == o.instance_id)
                             })
                             .map(|(pa, pb)| PointMatch {
                                 src: (pa.0 as f64, pa.1 as f64),
@@ -262,12 +263,14 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
             }
         }
         if let Some(o) = overlay {
-            let file = format!("overlay_{}.png", fa.key.replace('/', "_"));
+            let file = overlay_file(&fa.key);
             o.save(&out.join(&file))?;
             files.push(file);
         }
         bar.inc(1);
-    }
+        Ok(())
+    };
+    dataset.walk(per_frame, per_pair)?;
     bar.finish_and_clear();
     if missing > 0 {
         notes.push(format!(

@@ -100,6 +100,12 @@ pub(crate) fn progress(n: usize, what: &str, quiet: bool) -> ProgressBar {
     bar
 }
 
+/// The overlay image of the frame (or pair starting at the frame) `key`: `overlay_KEY.png`
+/// with the key's `/` as `_`.
+pub(crate) fn overlay_file(key: &str) -> String {
+    format!("overlay_{}.png", key.replace('/', "_"))
+}
+
 /// `source` string of a report: the algorithm's name, or the predictions folder.
 pub(crate) fn source(options: &EvalOptions, algorithm: &str) -> String {
     match &options.predictions {

@@ -22,10 +22,10 @@ use std::path::Path;
 
 use serde_json::json;
 
-use super::dataset::{EvalDataset, FrameData};
+use super::dataset::{EvalDataset, EvalFrame, FrameData, Visit};
 use super::predictions::read_csv_columns;
 use super::report::{Headline, TaskReport, fmt3};
-use super::{EvalOptions, progress, source};
+use super::{EvalOptions, overlay_file, progress, source};
 use crate::error::Result;
 use crate::metrics::features::{
     PointDetectionScore, PointMatchOptions, RepeatabilityOptions, repeatability, score_points,
@@ -193,18 +193,18 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, task: 
     let mut notes = Vec::new();
     let mut missing = 0;
     let mut ignored = 0usize;
-    for (fi, frame) in dataset.frames.iter().enumerate() {
-        let data = FrameData::load(frame)?;
-        let dets = detect(task, &data, &frame.key, options)?.unwrap_or_else(|| {
+    // Repeatability over consecutive pairs, from the same detections.
+    let rep_options = RepeatabilityOptions::default();
+    let (mut corr, mut denom, mut rep_pairs) = (0usize, 0usize, 0usize);
+    let mut rep_values = Vec::new();
+    let per_frame = |fi: usize, frame: &EvalFrame, data: &FrameData| -> Result<Vec<(f32, f32)>> {
+        let dets = detect(task, data, &frame.key, options)?.unwrap_or_else(|| {
             missing += 1;
             Vec::new()
         });
         let (truth, truth_radius): (Vec<(f32, f32)>, Vec<f32>) = match task {
             PointTask::Corners => data.visible_keypoints().into_iter().map(|p| (p, f32::NAN)).unzip(),
-            PointTask::Blobs => truth_discs(&data)
-                .into_iter()
-                .map(|d| ((d.x, d.y), d.radius_px))
-                .unzip(),
+            PointTask::Blobs => truth_discs(data).into_iter().map(|d| ((d.x, d.y), d.radius_px)).unzip(),
         };
         let textured = data.textured_mask();
         let radius_max = *match_options.radii_px.last().unwrap_or(&3.0) as f32;
@@ -214,10 +214,10 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, task: 
             .map(|(t, r)| circle(t.0, t.1, *r))
             .collect();
         let kept = match task {
-            PointTask::Corners => scorable(&dets, &textured, &data, |d| {
+            PointTask::Corners => scorable(&dets, &textured, data, |d| {
                 truth.iter().any(|t| (t.0 - d.x).hypot(t.1 - d.y) <= radius_max)
             }),
-            PointTask::Blobs => scorable(&dets, &textured, &data, |d| {
+            PointTask::Blobs => scorable(&dets, &textured, data, |d| {
                 truth_circles
                     .iter()
                     .any(|t| circle_iou(circle(d.x, d.y, d.radius_px), *t) >= BLOB_MIN_IOU)
@@ -270,35 +270,17 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, task: 
                     o.circle((d.x, d.y), d.radius_px, color);
                 }
             }
-            let file = format!("overlay_{}.png", frame.key.replace('/', "_"));
+            let file = overlay_file(&frame.key);
             o.save(&out.join(&file))?;
             files.push(file);
         }
         bar.inc(1);
-    }
-    bar.finish_and_clear();
-
-    // Repeatability over consecutive pairs.
-    let rep_options = RepeatabilityOptions::default();
-    let (mut corr, mut denom, mut rep_pairs) = (0usize, 0usize, 0usize);
-    let mut rep_values = Vec::new();
-    // Detecting again costs less memory than keeping every frame's truth: walk the pairs.
-    for &(a, b) in &dataset.pairs() {
-        let da = FrameData::load(&dataset.frames[a])?;
-        let db = FrameData::load(&dataset.frames[b])?;
-        let pa: Vec<(f32, f32)> = detect(task, &da, &dataset.frames[a].key, options)?
-            .unwrap_or_default()
-            .iter()
-            .map(|d| (d.x, d.y))
-            .collect();
-        let pb: Vec<(f32, f32)> = detect(task, &db, &dataset.frames[b].key, options)?
-            .unwrap_or_default()
-            .iter()
-            .map(|d| (d.x, d.y))
-            .collect();
+        Ok(dets.iter().map(|d| (d.x, d.y)).collect())
+    };
+    let per_pair = |_: usize, (_, da, pa): Visit<'_, Vec<(f32, f32)>>, (_, db, pb): Visit<'_, Vec<(f32, f32)>>| {
         let r = repeatability(
-            &pa,
-            &pb,
+            pa,
+            pb,
             (da.width, da.height),
             (db.width, db.height),
             |p| da.forward_map(p.0, p.1),
@@ -309,7 +291,10 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, task: 
         denom += r.visible_a.min(r.visible_b);
         rep_pairs += 1;
         rep_values.push(r.repeatability);
-    }
+        Ok(())
+    };
+    dataset.walk(per_frame, per_pair)?;
+    bar.finish_and_clear();
     let repeat = if denom > 0 {
         corr as f64 / denom as f64
     } else {

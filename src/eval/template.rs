@@ -14,10 +14,10 @@ use std::path::Path;
 use serde::Serialize;
 use serde_json::json;
 
-use super::dataset::{EvalDataset, FrameData};
+use super::dataset::{EvalDataset, FrameData, Visit};
 use super::predictions::{TemplateFile, read_json};
 use super::report::{Headline, TaskReport, fmt3};
-use super::{EvalOptions, progress, source};
+use super::{EvalOptions, overlay_file, progress, source};
 use crate::error::{Error, Result};
 use crate::image::io::write_atomic;
 use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay};
@@ -102,11 +102,8 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
     let (mut hits, mut answered, mut missing) = (0usize, 0usize, 0usize);
     let mut files = Vec::new();
     let mut notes = Vec::new();
-    for (pi, &(a, b)) in pairs.iter().enumerate() {
-        let (fa, fb) = (&dataset.frames[a], &dataset.frames[b]);
-        let da = FrameData::load(fa)?;
-        let db = FrameData::load(fb)?;
-        let qs = queries(&da, &db, &fa.key, &fb.key);
+    let per_pair = |pi: usize, (fa, da, _): Visit<'_, ()>, (fb, db, _): Visit<'_, ()>| -> Result<()> {
+        let qs = queries(da, db, &fa.key, &fb.key);
         let found: Vec<Option<(f64, f64)>> = match &options.predictions {
             None => qs
                 .iter()
@@ -147,13 +144,15 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
             }
         }
         if let Some(o) = overlay {
-            let file = format!("overlay_{}.png", fa.key.replace('/', "_"));
+            let file = overlay_file(&fa.key);
             o.save(&out.join(&file))?;
             files.push(file);
         }
         all_queries.extend(qs);
         bar.inc(1);
-    }
+        Ok(())
+    };
+    dataset.walk(|_, _, _| Ok(()), per_pair)?;
     bar.finish_and_clear();
     let text = serde_json::to_string_pretty(&json!({"patch_px": PATCH_PX, "queries": all_queries}))
         .map_err(|e| Error::Runtime(format!("queries.json: {e}")))?;

@@ -276,8 +276,8 @@ pub fn sobel(image: &GrayImage, border: Border) -> (GrayImage, GrayImage) {
 /// The simple central-difference gradient `(gx, gy)`: correlation with `[-1, 0, 1] / 2` along
 /// x and along y, in grey levels per pixel.
 pub fn gradient_central(image: &GrayImage, border: Border) -> (GrayImage, GrayImage) {
-    let gx = correlate(image, &Kernel::from_rows(&[&[-0.5, 0.0, 0.5]]), border);
-    let gy = correlate(image, &Kernel::from_rows(&[&[-0.5], &[0.0], &[0.5]]), border);
+    let gx = correlate_rows(image, &[-0.5, 0.0, 0.5], border);
+    let gy = correlate_columns(image, &[-0.5, 0.0, 0.5], border);
     (gx, gy)
 }
 
