@@ -78,10 +78,17 @@ pub struct LightSample {
     pub pdf: f32,
     /// True for point, spot and sun, which BSDF sampling cannot hit.
     pub is_delta: bool,
+    /// Where the shadow ray ends, metres: the position of a point or spot light, or the
+    /// sampled point of an emitter pushed off its triangle towards the shading point by the
+    /// triangle's error bound (`integrator::surface::triangle_offset`). Unused (zero) for the
+    /// sun and the environment, whose shadow rays are unbounded along `wi`.
+    pub target: Vec3,
 }
 
 impl Light {
-    /// Samples incident light at `p`. `u` is unused by delta lights.
+    /// Samples incident light at the shading point `p` (the surface point itself, not a ray
+    /// origin offset from it: the distance and angles are measured from `p`). `u` is unused
+    /// by delta lights.
     pub fn sample(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
         match *self {
             Light::Point { position, intensity } => {
@@ -97,6 +104,7 @@ impl Light {
                     li: intensity / dist2,
                     pdf: 1.0,
                     is_delta: true,
+                    target: position,
                 })
             }
             Light::Spot {
@@ -123,6 +131,7 @@ impl Light {
                     li: intensity * (falloff / dist2),
                     pdf: 1.0,
                     is_delta: true,
+                    target: position,
                 })
             }
             Light::Sun { direction, irradiance } => Some(LightSample {
@@ -131,6 +140,7 @@ impl Light {
                 li: irradiance,
                 pdf: 1.0,
                 is_delta: true,
+                target: Vec3::ZERO,
             }),
             Light::Environment { radiance } => Some(LightSample {
                 wi: square_to_uniform_sphere(u),
@@ -138,6 +148,7 @@ impl Light {
                 li: radiance,
                 pdf: 1.0 / (4.0 * PI),
                 is_delta: false,
+                target: Vec3::ZERO,
             }),
         }
     }
@@ -184,7 +195,8 @@ pub fn spot_falloff(cos_theta: f32, cos_inner: f32, cos_outer: f32) -> f32 {
 }
 
 impl EmissiveTriangle {
-    /// Samples a point uniformly on the triangle as seen from `p`.
+    /// Samples a point uniformly on the triangle as seen from the shading point `p` (distance
+    /// and cosines measured from `p` itself).
     pub fn sample(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
         let b = square_to_triangle(u);
         let q = self.p0 + self.e1 * b.x + self.e2 * b.y;
@@ -201,12 +213,14 @@ impl EmissiveTriangle {
             return None;
         }
         let pdf = dist2 / (cos_light.abs() * self.area);
+        let offset = crate::integrator::surface::triangle_offset(self.p0, self.p0 + self.e1, self.p0 + self.e2);
         Some(LightSample {
             wi,
             distance: dist,
             li,
             pdf,
             is_delta: false,
+            target: crate::integrator::surface::offset_point(q, self.normal, offset, -wi),
         })
     }
 

@@ -98,6 +98,9 @@ impl<'a> PathTracer<'a> {
         // (camera rays count as delta: no MIS for directly seen emitters).
         let mut prev_pdf = 0.0f32;
         let mut prev_delta = true;
+        // The surface point the current ray left (its origin is offset from it): emitter
+        // densities for MIS are measured from there, as next-event estimation measures them.
+        let mut prev_p = origin;
         for segment in 1..=self.max_depth {
             sampler.set_dimension(CAMERA_DIMS + (segment - 1) * DIMS_PER_BOUNCE);
             let Some(world_hit) = self.world.intersect(o, d, f32::INFINITY, time_s) else {
@@ -128,7 +131,8 @@ impl<'a> PathTracer<'a> {
                     let w = if prev_delta {
                         1.0
                     } else {
-                        power_heuristic(prev_pdf, self.lights.emitter_pmf(tri.emitter) * e.pdf(d, hit.t))
+                        let dist = (si.p - prev_p).length();
+                        power_heuristic(prev_pdf, self.lights.emitter_pmf(tri.emitter) * e.pdf(d, dist))
                     };
                     l += beta * le * w;
                 }
@@ -154,15 +158,16 @@ impl<'a> PathTracer<'a> {
             // from the power distribution.
             let u_pick = sampler.next_1d();
             let u_light = sampler.next_2d();
+            // Lights are sampled from the hit point itself; only the shadow rays start off
+            // the surface (see `direct`).
             if !bsdf.is_delta() {
-                let p_light = si.spawn_origin(ng);
                 for &i in &self.lights.always {
-                    if let Some(ls) = scene.lights[i as usize].sample(p_light, u_light) {
-                        l += beta * self.direct(&bsdf, &frame, ng, wo_local, p_light, &ls, 1.0, time_s);
+                    if let Some(ls) = scene.lights[i as usize].sample(si.p, u_light) {
+                        l += beta * self.direct(&bsdf, &frame, ng, wo_local, &si, &ls, 1.0, time_s);
                     }
                 }
-                if let Some((ls, pmf)) = self.lights.sample(scene, p_light, u_pick, u_light) {
-                    l += beta * self.direct(&bsdf, &frame, ng, wo_local, p_light, &ls, pmf, time_s);
+                if let Some((ls, pmf)) = self.lights.sample(scene, si.p, u_pick, u_light) {
+                    l += beta * self.direct(&bsdf, &frame, ng, wo_local, &si, &ls, pmf, time_s);
                 }
             }
 
@@ -188,6 +193,7 @@ impl<'a> PathTracer<'a> {
             }
             o = si.spawn_origin(wi);
             d = wi;
+            prev_p = si.p;
         }
         l
     }
@@ -195,6 +201,8 @@ impl<'a> PathTracer<'a> {
     /// One light sample's contribution `f * Li * w / pdf` (without the path throughput), with
     /// the MIS weight against BSDF sampling for non-delta lights; `pmf` is the probability
     /// with which the light was chosen. Zero when the light is occluded or below the surface.
+    /// `ls` was sampled from `si.p`; the shadow ray starts at `si`'s offset origin and ends at
+    /// `ls.target` (or runs to infinity along `ls.wi` for the sun and the environment).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn direct(
@@ -203,7 +211,7 @@ impl<'a> PathTracer<'a> {
         frame: &Frame,
         ng: Vec3,
         wo_local: Vec3,
-        p: Vec3,
+        si: &SurfaceInteraction,
         ls: &LightSample,
         pmf: f32,
         time_s: f64,
@@ -216,12 +224,16 @@ impl<'a> PathTracer<'a> {
         if f == Vec3::ZERO {
             return Vec3::ZERO;
         }
-        let t_max = if ls.distance.is_finite() {
-            ls.distance * (1.0 - 1e-4)
+        let occluded = if ls.distance.is_finite() {
+            match si.shadow_ray_to(ls.target) {
+                Some((o, dir, t_max)) => self.world.occluded(o, dir, t_max, time_s),
+                None => false,
+            }
         } else {
-            f32::INFINITY
+            self.world
+                .occluded(si.spawn_origin(ls.wi), ls.wi, f32::INFINITY, time_s)
         };
-        if self.world.occluded(p, ls.wi, t_max, time_s) {
+        if occluded {
             return Vec3::ZERO;
         }
         if ls.is_delta {

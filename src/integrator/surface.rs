@@ -1,4 +1,14 @@
-//! The surface at a ray hit: position, normals, uv and the object it belongs to.
+//! The surface at a ray hit: position, normals, uv and the object it belongs to, and where
+//! rays leaving it start.
+//!
+//! Ray origins are pushed off the surface along the geometric normal by a bound on the
+//! floating-point error of the hit point (the approach of pbrt-v4's `OffsetRayOrigin`), not by
+//! a fixed fraction of the distance to the world origin: the offset is
+//! [`OFFSET_REL`] times the largest coordinate magnitude of the triangle's vertices and the
+//! point, so it is about 1e-7 of the scene's distance from the world origin in units of the
+//! float spacing there, and shading never depends on where the origin is beyond f32
+//! precision. Shading itself (next-event estimation, BSDFs) always happens at the exact hit
+//! point [`SurfaceInteraction::p`]; the offset point is only a ray origin.
 
 use crate::accel::Hit;
 use crate::math::{Vec2, Vec3};
@@ -17,6 +27,42 @@ pub struct SurfaceInteraction {
     pub uv: Vec2,
     /// Index of the triangle.
     pub triangle: u32,
+    /// Distance, metres, by which ray origins are pushed off the surface along `ng`: a bound
+    /// on the error of `p` and of the ray-triangle test near it (see [`OFFSET_REL`]).
+    pub offset: f32,
+}
+
+/// Relative size of the ray-origin offset: the offset is this times the largest coordinate
+/// magnitude (metres) among the hit triangle's vertices and the hit point. The rounding
+/// errors it must cover are about 10 units in the last place of that magnitude (the
+/// barycentric interpolation of `p`, rounding the offset point, and the edge vectors and dot
+/// products of the ray-triangle test, whose plane distance is computed from the vertices):
+/// 10 * 2^-24 = 6e-7; 4e-6 leaves a margin of 7. The offset is 0.4 mm for a triangle
+/// 100 m from the world origin and 4 um for one within 1 m of it.
+pub const OFFSET_REL: f32 = 4e-6;
+
+/// The error bound [`OFFSET_REL`] `* max|coordinate|` of points on a triangle with vertices
+/// `a`, `b`, `c`, metres.
+#[inline(always)]
+pub fn triangle_offset(a: Vec3, b: Vec3, c: Vec3) -> f32 {
+    OFFSET_REL * a.abs().max(b.abs()).max(c.abs()).max_element()
+}
+
+/// `p` pushed by `offset` metres along `n` (unit) on the side of `w`, then rounded one float
+/// further away from the surface in every coordinate (as pbrt-v4 does), so that rounding the
+/// sum cannot pull the point back towards the surface.
+#[inline(always)]
+pub fn offset_point(p: Vec3, n: Vec3, offset: f32, w: Vec3) -> Vec3 {
+    let n = if w.dot(n) >= 0.0 { n } else { -n };
+    let mut o = p + n * offset;
+    for k in 0..3 {
+        if n[k] > 0.0 {
+            o[k] = o[k].next_up();
+        } else if n[k] < 0.0 {
+            o[k] = o[k].next_down();
+        }
+    }
+    o
 }
 
 impl SurfaceInteraction {
@@ -45,6 +91,7 @@ impl SurfaceInteraction {
             ns,
             uv,
             triangle: hit.triangle,
+            offset: triangle_offset(p0, p1, p2).max(OFFSET_REL * p.abs().max_element()),
         }
     }
 
@@ -53,7 +100,18 @@ impl SurfaceInteraction {
     #[inline]
     pub fn new_transformed(scene: &Scene, hit: &Hit, transform: &crate::math::Transform) -> Self {
         let mut si = Self::new(scene, hit);
+        let m = transform.matrix;
+        // The object-space bound grown by the linear part's largest column, plus the error
+        // of transforming (and of carrying rays into object space) at the world magnitude.
+        let stretch = m
+            .x_axis
+            .truncate()
+            .length()
+            .max(m.y_axis.truncate().length())
+            .max(m.z_axis.truncate().length());
         si.p = transform.point(si.p);
+        si.offset =
+            si.offset * stretch + OFFSET_REL * (si.p.abs().max_element() + m.w_axis.truncate().abs().max_element());
         si.ng = transform.normal(si.ng);
         si.ns = transform.normal(si.ns);
         if si.ns.dot(si.ng) < 0.0 {
@@ -63,14 +121,22 @@ impl SurfaceInteraction {
     }
 
     /// A ray origin just off the surface on the side of `w`, to avoid self-intersection:
-    /// offset along the geometric normal by a relative epsilon of the position's magnitude.
+    /// `p` offset along the geometric normal by the error bound [`SurfaceInteraction::offset`]
+    /// (see [`offset_point`]). Only rays start there; shading uses `p`.
     #[inline]
     pub fn spawn_origin(&self, w: Vec3) -> Vec3 {
-        let eps = 1e-4 * (1.0 + self.p.abs().max_element());
-        if w.dot(self.ng) >= 0.0 {
-            self.p + self.ng * eps
-        } else {
-            self.p - self.ng * eps
-        }
+        offset_point(self.p, self.ng, self.offset, w)
+    }
+
+    /// The shadow ray from this surface to `target` (a point light, or a point on an
+    /// emitter already pushed off its own surface): origin [`SurfaceInteraction::spawn_origin`]
+    /// on the side of `target`, unit direction and length, metres, shortened by a relative
+    /// 1e-4 (pbrt's `ShadowEpsilon`). `None` when `target` is the origin itself.
+    #[inline]
+    pub fn shadow_ray_to(&self, target: Vec3) -> Option<(Vec3, Vec3, f32)> {
+        let o = self.spawn_origin(target - self.p);
+        let d = target - o;
+        let len = d.length();
+        (len > 0.0 && len.is_finite()).then(|| (o, d / len, len * (1.0 - 1e-4)))
     }
 }
