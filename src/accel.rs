@@ -8,11 +8,15 @@ use crate::math::{Vec2, Vec3, Vec3A};
 use crate::scene::Geometry;
 use glam::UVec2;
 use obvhs::BvhBuildParams;
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::node::Bvh2Node;
+use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
 use obvhs::cwbvh::CwBvh;
+use obvhs::ploc::PlocBuilder;
 use obvhs::ray::{Ray, RayHit};
 use obvhs::rt_triangle::RtTriangle;
 use obvhs::triangle::Triangle as ObvhsTriangle;
-use std::time::Duration;
 
 /// A ray-triangle hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,6 +65,17 @@ impl Bvh {
             .filter(|&i| keep(i))
             .map(|i| i as u32)
             .collect();
+        Self::build_indices(geometry, index)
+    }
+
+    /// Builds the BVH over the triangles `range` of `geometry` (one instance's), in time
+    /// proportional to the range, not to the whole geometry; hits report the index in
+    /// `geometry`.
+    pub fn build_range(geometry: &Geometry, range: std::ops::Range<u32>) -> Self {
+        Self::build_indices(geometry, range.collect())
+    }
+
+    fn build_indices(geometry: &Geometry, index: Vec<u32>) -> Self {
         let tris: Vec<ObvhsTriangle> = index
             .iter()
             .map(|&i| {
@@ -80,6 +95,11 @@ impl Bvh {
     }
 
     /// Builds the BVH over bare triangles (triangle `i` of the input reports index `i`).
+    ///
+    /// Any geometry builds in bounded time and depth (see [`build_cwbvh`]): huge or tiny
+    /// coordinates, and thousands of coincident triangles, which obvhs's own build turned
+    /// into a chain as deep as the triangle count (a stack overflow, and a traversal stack
+    /// of 32 that silently drops nodes).
     pub fn from_triangles(tris: &[ObvhsTriangle]) -> Self {
         if tris.is_empty() {
             return Self {
@@ -88,7 +108,7 @@ impl Bvh {
                 original: Vec::new(),
             };
         }
-        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(tris, build_params(), &mut Duration::default());
+        let bvh = build_cwbvh(tris).0;
         let triangles = bvh
             .primitive_indices
             .iter()
@@ -116,9 +136,11 @@ impl Bvh {
     ///
     /// Limitation: obvhs 0.4 culls BVH nodes the ray leaves before t = 1e-4 (its node test
     /// clamps to a fixed epsilon rather than `ray.tmin`), so surfaces nearer than 0.1 mm to
-    /// the origin may be missed. Ray origins are offset from surfaces by at least that much
-    /// (`SurfaceInteraction::spawn_origin`), so this only matters for geometry finer than
-    /// 0.1 mm; `tests/bvh_oracle.rs` keeps an ignored test that shows it.
+    /// the origin may be missed. Ray origins are offset from their surface only by a bound on
+    /// its rounding error (`SurfaceInteraction::spawn_origin`, 4e-6 of the coordinate
+    /// magnitude), so along a concave edge a surface within 0.1 mm of the shading point can
+    /// be missed (and, as when origins were offset by 1e-4 (1 + |p|), geometry finer than
+    /// 0.1 mm is unreliable); `tests/bvh_oracle.rs` keeps an ignored test that shows it.
     ///
     /// The traversal is obvhs's own (`obvhs::traverse!`, as in `CwBvh::ray_traverse`),
     /// expanded here so that it inlines into the caller, which the path tracer compiles a
@@ -199,6 +221,190 @@ impl Bvh {
         }
         hit
     }
+}
+
+/// Deepest binary BVH accepted from the PLOC build before [`median_bvh2`] replaces it. The
+/// CWBVH collapses about three binary levels into one, and obvhs traverses it with a stack of
+/// 32 entries that silently overwrites its last entry when full, so the binary depth must stay
+/// well below 3 x 32; 64 also keeps the recursive conversion's stack use small.
+pub const MAX_BVH2_DEPTH: usize = 64;
+
+/// How a BVH was built (for tests): the binary depth of the tree converted, and whether the
+/// PLOC tree was too deep and the median-split tree replaced it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BuildReport {
+    /// Depth of the binary tree converted to the CWBVH (a single leaf has depth 1).
+    pub bvh2_depth: usize,
+    /// True when [`median_bvh2`] was used.
+    pub median_fallback: bool,
+}
+
+/// Builds the CWBVH of `tris` (not empty) with obvhs (PLOC, reinsertion, conversion; see
+/// [`build_params`]), made robust:
+/// - obvhs works on coordinates scaled by a power of two `2^-k` that brings the largest
+///   coordinate magnitude to [0.5, 1], so surface areas neither overflow (coordinates of
+///   1e30 m gave infinite costs) nor underflow (1e-30 m gave zero costs); the finished
+///   nodes are scaled back exactly (origin times `2^k`, exponent plus `k`);
+/// - each triangle's box is padded by 1e-5 of its own extent plus 2^-40 of the scene's scale,
+///   by a different pseudo-random fraction per side and triangle, so that no two boxes are
+///   equal: PLOC merges only mutual nearest neighbours, and with equal costs (coincident
+///   triangles, or the overflowed and underflowed costs above) it merged one pair per pass,
+///   taking time quadratic in the triangle count and building a chain as deep as it;
+/// - a tree deeper than [`MAX_BVH2_DEPTH`] all the same is replaced by [`median_bvh2`]
+///   (depth `ceil(log2 n) + 1`).
+///
+/// Padded boxes still contain their triangles (every rounding is outward), so traversal
+/// finds every hit.
+pub fn build_cwbvh(tris: &[ObvhsTriangle]) -> (CwBvh, BuildReport) {
+    let params = build_params();
+    let magnitude = tris
+        .iter()
+        .flat_map(|t| [t.v0, t.v1, t.v2])
+        .map(|v| v.abs().max_element() as f64)
+        .filter(|m| m.is_finite())
+        .fold(0.0f64, f64::max);
+    let k = if magnitude > 0.0 {
+        (magnitude.log2().ceil() as i32).clamp(-100, 100)
+    } else {
+        0
+    };
+    let scale = 2f64.powi(-k);
+    let floor = 2f64.powi(-40);
+    let boxes: Vec<Aabb> = tris
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let lo = t.v0.as_dvec3().min(t.v1.as_dvec3()).min(t.v2.as_dvec3()) * scale;
+            let hi = t.v0.as_dvec3().max(t.v1.as_dvec3()).max(t.v2.as_dvec3()) * scale;
+            let pad = 1e-5 * (hi - lo).max_element() + floor;
+            let mut h = splitmix64(i as u64);
+            let mut jitter = || {
+                h = splitmix64(h);
+                pad * (0.5 + 0.5 * (h >> 11) as f64 / (1u64 << 53) as f64)
+            };
+            let lo = glam::DVec3::new(lo.x - jitter(), lo.y - jitter(), lo.z - jitter());
+            let hi = glam::DVec3::new(hi.x + jitter(), hi.y + jitter(), hi.z + jitter());
+            let down = |x: f64| {
+                let f = x as f32;
+                if f as f64 > x { f.next_down() } else { f }
+            };
+            let up = |x: f64| {
+                let f = x as f32;
+                if (f as f64) < x { f.next_up() } else { f }
+            };
+            Aabb {
+                min: Vec3A::new(down(lo.x), down(lo.y), down(lo.z)),
+                max: Vec3A::new(up(hi.x), up(hi.y), up(hi.z)),
+            }
+        })
+        .collect();
+    let mut bvh2 = PlocBuilder::with_capacity(boxes.len()).build(
+        params.ploc_search_distance,
+        &boxes,
+        (0..boxes.len() as u32).collect(),
+        params.sort_precision,
+        params.search_depth_threshold,
+    );
+    ReinsertionOptimizer::default().run(&mut bvh2, params.reinsertion_batch_ratio, None);
+    let mut report = BuildReport {
+        bvh2_depth: bvh2_depth(&bvh2),
+        median_fallback: false,
+    };
+    if report.bvh2_depth > MAX_BVH2_DEPTH {
+        bvh2 = median_bvh2(&boxes);
+        report = BuildReport {
+            bvh2_depth: bvh2_depth(&bvh2),
+            median_fallback: true,
+        };
+    }
+    let mut cwbvh =
+        obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh(&bvh2, params.max_prims_per_leaf.clamp(1, 3), true, false);
+    // Back to world coordinates: node boxes are p + q 2^(e - 127), q in 0..=255.
+    let back = 2f64.powi(k);
+    for n in &mut cwbvh.nodes {
+        n.p = (n.p.as_dvec3() * back).as_vec3();
+        n.e = n.e.map(|e| (e as i32 + k).clamp(1, 254) as u8);
+    }
+    let b = cwbvh.total_aabb;
+    cwbvh.total_aabb = Aabb {
+        min: (b.min.as_dvec3() * back).as_vec3a(),
+        max: (b.max.as_dvec3() * back).as_vec3a(),
+    };
+    (cwbvh, report)
+}
+
+/// Depth of a binary BVH (a lone leaf: 1), without recursion.
+pub fn bvh2_depth(bvh2: &Bvh2) -> usize {
+    if bvh2.nodes.is_empty() {
+        return 0;
+    }
+    let (mut deepest, mut stack) = (0, vec![(0usize, 1usize)]);
+    while let Some((i, d)) = stack.pop() {
+        deepest = deepest.max(d);
+        let n = &bvh2.nodes[i];
+        if n.prim_count == 0 {
+            stack.push((n.first_index as usize, d + 1));
+            stack.push((n.first_index as usize + 1, d + 1));
+        }
+    }
+    deepest
+}
+
+/// A binary BVH of one primitive per leaf by object-median splits along the widest axis of
+/// the centroids, built without recursion: depth `ceil(log2 n) + 1` whatever the boxes.
+pub fn median_bvh2(boxes: &[Aabb]) -> Bvh2 {
+    let n = boxes.len();
+    let mut prims: Vec<u32> = (0..n as u32).collect();
+    let centre = |i: u32| boxes[i as usize].center();
+    let mut nodes = vec![Bvh2Node::default(); (2 * n).saturating_sub(1)];
+    let mut next = 1usize;
+    let mut stack = vec![(0usize, 0usize, n)];
+    while let Some((node, start, end)) = stack.pop() {
+        let mut aabb = Aabb::empty();
+        for &p in &prims[start..end] {
+            aabb = aabb.union(&boxes[p as usize]);
+        }
+        if end - start == 1 {
+            nodes[node] = Bvh2Node::new(aabb, 1, start as u32);
+            continue;
+        }
+        let mut c = Aabb::empty();
+        for &p in &prims[start..end] {
+            c.extend(centre(p));
+        }
+        let d = c.diagonal();
+        let axis = if d.x >= d.y && d.x >= d.z {
+            0
+        } else if d.y >= d.z {
+            1
+        } else {
+            2
+        };
+        let mid = start + (end - start) / 2;
+        prims[start..end].select_nth_unstable_by(mid - start, |&a, &b| centre(a)[axis].total_cmp(&centre(b)[axis]));
+        let left = next;
+        next += 2;
+        nodes[node] = Bvh2Node::new(aabb, 0, left as u32);
+        stack.push((left, start, mid));
+        stack.push((left + 1, mid, end));
+    }
+    let depth = (usize::BITS - (n.max(1) - 1).leading_zeros()) as usize + 1;
+    Bvh2 {
+        nodes,
+        primitive_indices: prims,
+        children_are_ordered_after_parents: true,
+        max_depth: obvhs::bvh2::DEFAULT_MAX_STACK_DEPTH.max(depth + 1),
+        ..Bvh2::default()
+    }
+}
+
+/// SplitMix64 (Steele, Lea and Flood 2014): a well-mixed 64-bit hash of `x`.
+#[inline]
+fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
 }
 
 /// `dir` with every -0.0 component turned into +0.0. obvhs 0.4's CWBVH traversal misses

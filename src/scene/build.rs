@@ -7,6 +7,7 @@ use crate::light::{EmissiveTriangle, Light};
 use crate::math::{Transform, Vec3, rotation_from_euler_deg};
 use crate::motion::Keyframes;
 use crate::scene::desc::{KeyDesc, LightDesc, ObjectDesc, Sp};
+use crate::scene::limits;
 use crate::scene::mesh::TriMesh;
 use crate::scene::texture::{ImageTexture, Texture};
 use crate::scene::validate::{Ctx, quoted};
@@ -297,10 +298,9 @@ impl<'a> Builder<'a> {
                     .as_ref()
                     .map_or(Ok(DEFAULT_RINGS as i64), |v| ctx.int_in(v, "rings", 2, 4096))?
                     as u32;
-                parts.push((
-                    TriMesh::sphere(r, segments(DEFAULT_SEGMENTS)?, rings),
-                    material.unwrap_or(0),
-                ));
+                let segs = segments(DEFAULT_SEGMENTS)?;
+                limits::check_sphere(ctx, d, segs, rings)?;
+                parts.push((TriMesh::sphere(r, segs, rings), material.unwrap_or(0)));
             }
             "disk" => {
                 let r = need_f(&d.radius, "radius", "metres")?;
@@ -336,13 +336,18 @@ impl<'a> Builder<'a> {
         let first = self.geometry.triangles.len() as u32;
         let mut dropped = 0;
         let flip = d.flip_normals.as_ref().is_some_and(|f| *f.get_ref());
+        let mut placed = Vec::with_capacity(parts.len());
         for (mesh, mat) in parts {
             let mut world = mesh.transformed(&transform);
             if flip {
                 world.flip();
             }
             dropped += world.drop_degenerate();
-            self.push_mesh(&world, mat, instance, emission, false);
+            placed.push((world, mat));
+        }
+        limits::check_object(ctx, d, &label, &placed, motion.as_ref(), self.geometry.triangles.len())?;
+        for (world, mat) in &placed {
+            self.push_mesh(world, *mat, instance, emission, false);
         }
         let last = self.geometry.triangles.len() as u32;
         if dropped > 0 {
@@ -651,6 +656,7 @@ impl<'a> Builder<'a> {
                 let instance = self.instances.len() as u32;
                 let first = self.geometry.triangles.len() as u32;
                 let mesh = TriMesh::quad(size).transformed(&transform);
+                limits::check_light(ctx, size_v.span(), &label, &mesh, self.geometry.triangles.len())?;
                 self.push_mesh(&mesh, material, instance, radiance, two_sided);
                 let class_id = self.class_id("light");
                 let last = self.geometry.triangles.len() as u32;

@@ -5,6 +5,7 @@ pub mod build;
 pub mod camera_load;
 pub mod desc;
 pub mod gltf;
+pub mod limits;
 pub mod load;
 pub mod mesh;
 pub mod obj;

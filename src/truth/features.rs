@@ -68,6 +68,11 @@ pub struct MeshFeatures {
 
 /// Finds the corners and feature edges of the triangle soup `positions` / `triangles`.
 ///
+/// Only the positions that `triangles` use take part (welding, its tolerance and the choice of
+/// representatives), so the cost is `O(t log t)` in the triangle count `t` however long
+/// `positions` is: the truth pass calls this once per object with the whole scene's vertex
+/// array, which made a scene of `n` objects cost `O(n^2)` (20,000 quads: minutes).
+///
 /// Output positions are the first input occurrence of each welded vertex, so they are bit-exact copies
 /// of input positions. The result is deterministic (sorted) and independent of triangle order up to the
 /// choice of representative among vertices welded together.
@@ -75,7 +80,9 @@ pub struct MeshFeatures {
 /// # Panics
 /// If a triangle index is out of range of `positions`.
 pub fn mesh_features(positions: &[Vec3], triangles: &[[u32; 3]], opts: &FeatureOptions) -> MeshFeatures {
-    let (verts, remap) = weld(positions);
+    let (local, triangles) = used_vertices(positions, triangles);
+    let (verts, remap) = weld(&local);
+    let triangles = &triangles[..];
 
     // Edge (lo, hi) -> incident triangles as (face normal, traversed lo->hi).
     let mut uses: HashMap<(u32, u32), Vec<(Vec3, bool)>> = HashMap::new();
@@ -181,6 +188,20 @@ pub fn mesh_features(positions: &[Vec3], triangles: &[[u32; 3]], opts: &FeatureO
     corners.sort_by(cmp_vec3);
 
     MeshFeatures { corners, edges }
+}
+
+/// The positions `triangles` use, in index order, and the triangles re-indexed into them.
+///
+/// # Panics
+/// If a triangle index is out of range of `positions`.
+fn used_vertices(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let mut used: Vec<u32> = triangles.iter().flatten().copied().collect();
+    used.sort_unstable();
+    used.dedup();
+    let local = used.iter().map(|&v| positions[v as usize]).collect();
+    let at = |v: u32| used.binary_search(&v).expect("listed above") as u32;
+    let tris = triangles.iter().map(|t| t.map(at)).collect();
+    (local, tris)
 }
 
 /// Lexicographic (x, y, z) total order on positions.
@@ -491,5 +512,33 @@ mod tests {
             mesh_features(&p, &[[0, 1, 2]], &FeatureOptions::default()),
             MeshFeatures::default()
         );
+    }
+
+    /// Issue 12: the truth pass passes the whole scene's vertex array with each object's
+    /// triangles. Vertices no triangle uses must not take part: before, far-away vertices of
+    /// other objects set the weld tolerance (1e-6 of the whole scene's diagonal, here 20 m)
+    /// and welded the 0.15 m quad's corners into one, and every object paid for the whole
+    /// array (quadratic in the object count).
+    #[test]
+    fn only_the_vertices_the_triangles_use_are_welded() {
+        let mut s = Soup::default();
+        s.quad([
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(0.15, 0.0, 0.0),
+            Vec3::new(0.15, 0.15, 0.0),
+            Vec3::new(0.0, 0.15, 0.0),
+        ]);
+        let alone = s.features();
+        assert_eq!(alone.corners.len(), 4);
+        // Other objects' vertices, 10,000 km away, listed before and after the quad's.
+        let far = Vec3::new(1.0e7, 0.0, 0.0);
+        let mut pos = vec![far, -far];
+        pos.extend_from_slice(&s.pos);
+        pos.push(far * 0.5);
+        let tris: Vec<[u32; 3]> = s.tri.iter().map(|t| t.map(|v| v + 2)).collect();
+        assert_eq!(mesh_features(&pos, &tris, &FeatureOptions::default()), alone);
+        let (local, local_tris) = used_vertices(&pos, &tris);
+        assert_eq!(local.len(), 4, "only the quad's 4 vertices are looked at");
+        assert_eq!(local_tris, s.tri);
     }
 }
