@@ -608,8 +608,18 @@ fn presets_are_valid_and_match_their_sources() {
             1e-6,
         );
     }
+    // The ideal preset is the ideal sensor with, like every preset, its saturation-based
+    // speed as base ISO (98.6: 65 535 e- of 4.5 um pixels saturate at 0.791 lux s).
     let ideal = preset("ideal").unwrap();
-    assert_eq!(ideal, SensorParams::ideal());
+    let want = SensorParams::ideal();
+    assert_eq!(
+        ideal,
+        SensorParams {
+            base_iso: want.saturation_based_iso(),
+            ..want
+        }
+    );
+    close(ideal.base_iso, 78.0 / (65_535.0 / photons_per_pixel(1.0, 4.5)), 1e-9);
     assert!(!ideal.temporal_noise);
 }
 

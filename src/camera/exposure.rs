@@ -427,7 +427,9 @@ pub const MAX_METERED_LUMINANCE_NITS: f64 = 1e12;
 /// f/0.5 (the aplanatic limit in air) .. f/128; a non-positive `f_eq_mm`
 /// becomes 50 mm; given values that are not positive and finite become f/8, 1/125 s, ISO 100,
 /// and given times and ISOs are clamped to the series ranges; auto-ISO bounds likewise
-/// (swapped if reversed); a non-positive `slowest_shutter_s` means the `1 / f_eq` rule.
+/// (swapped if reversed); a non-positive `slowest_shutter_s` means the `1 / f_eq` rule. A
+/// `slowest_shutter_s` or auto-ISO bound within [`MARKING_TOLERANCE`] of a marking is that
+/// marking (0.016666666 s is 1/60 s, which the rule then allows).
 pub fn choose_exposure(
     mode: ExposureMode,
     metered_luminance_nits: f64,
@@ -467,11 +469,11 @@ pub fn choose_exposure(
     let auto = auto_iso.map(|a| {
         let lo = positive_finite(a.min_iso).unwrap_or(100.0).clamp(iso_lo, iso_hi);
         let hi = positive_finite(a.max_iso).unwrap_or(6400.0).clamp(iso_lo, iso_hi);
-        let slowest = a
-            .slowest_shutter_s
-            .and_then(positive_finite)
-            .unwrap_or(1.0 / f_eq)
-            .clamp(SHUTTER_MIN_S, SHUTTER_MAX_S);
+        let slowest = a.slowest_shutter_s.and_then(positive_finite).map_or_else(
+            || (1.0 / f_eq).clamp(SHUTTER_MIN_S, SHUTTER_MAX_S),
+            |t| on_marking(&SHUTTER_THIRD_STOPS_S, t.clamp(SHUTTER_MIN_S, SHUTTER_MAX_S)),
+        );
+        let (lo, hi) = (on_marking(&ISO_THIRD_STOPS, lo), on_marking(&ISO_THIRD_STOPS, hi));
         AutoLimits {
             iso_lo: lo.min(hi),
             iso_hi: lo.max(hi),
@@ -510,6 +512,20 @@ const LENS_N_MIN: f64 = 0.5;
 const LENS_N_MAX: f64 = 128.0;
 /// Relative tolerance for "on the limit" comparisons.
 const EPS: f64 = 1e-9;
+
+/// Relative tolerance within which a given limit is taken as the marking it is near: a
+/// `slowest_shutter_s` of 0.016666666 (or 0.0167) is 1/60 s. Neighbouring third-stop
+/// markings differ by 15 % or more, so 1 % never confuses two of them.
+pub const MARKING_TOLERANCE: f64 = 0.01;
+
+/// `x` replaced by the marking of `series` nearest to it when within [`MARKING_TOLERANCE`]
+/// (relative), else `x` itself.
+fn on_marking(series: &[f64], x: f64) -> f64 {
+    match snap_log_nearest(series, x) {
+        Some(m) if (x / m - 1.0).abs() <= MARKING_TOLERANCE => m,
+        _ => x,
+    }
+}
 
 fn positive_finite(x: f64) -> Option<f64> {
     (x > 0.0 && x.is_finite()).then_some(x)

@@ -69,10 +69,11 @@ pub fn camera_json(camera: &Camera, choice: &ExposureChoice, imaging: &Imaging, 
         "focal_length_35mm_equiv_mm": lens.focal_length_35mm_equiv(),
         "sensor_size_mm": [lens.sensor_width_mm, lens.sensor_height_mm],
         "pixel_pitch_um": camera.pixel_pitch_um(),
+        // The view the image has, from K (a thin lens's sensor sits at s_i, not at f).
         "fov_deg": {
-            "x": lens.fov(FovAxis::X).to_degrees(),
-            "y": lens.fov(FovAxis::Y).to_degrees(),
-            "diagonal": lens.fov(FovAxis::Diagonal).to_degrees(),
+            "x": camera.fov_deg(FovAxis::X),
+            "y": camera.fov_deg(FovAxis::Y),
+            "diagonal": camera.fov_deg(FovAxis::Diagonal),
         },
         "lens": lens_json,
         "diffraction": camera.diffraction,
@@ -92,7 +93,11 @@ pub fn camera_json(camera: &Camera, choice: &ExposureChoice, imaging: &Imaging, 
             "saturation_exposure_lux_s": imaging.saturation_exposure_lux_s(),
             "shutter": match camera.shutter {
                 crate::camera::Shutter::Global => json!({ "type": "global" }),
-                crate::camera::Shutter::Rolling { row_readout_s } => json!({ "type": "rolling", "row_readout_s": row_readout_s }),
+                crate::camera::Shutter::Rolling { row_readout_s } => json!({
+                    "type": "rolling",
+                    "row_readout_s": row_readout_s,
+                    "truth_time": if camera.truth_per_row { "row" } else { "frame" },
+                }),
             },
         },
         "depth_of_field": {

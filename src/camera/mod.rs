@@ -58,6 +58,10 @@ pub struct Camera {
     pub motion: Option<crate::motion::Keyframes>,
     /// How the rows are exposed.
     pub shutter: Shutter,
+    /// With a rolling shutter: the ground truth of row `y` is taken at that row's exposure
+    /// time `t_k + (y - (H-1)/2) row_readout_s` (scene key `truth_time = "row"`), not at `t_k`
+    /// for every row ([`Camera::row_time_offset_s`]).
+    pub truth_per_row: bool,
     /// Whether the sensor-plane image is convolved with the Airy pattern of the aperture at
     /// each channel's wavelength (R 610, G 550, B 465 nm).
     pub diffraction: bool,
@@ -90,6 +94,7 @@ impl Camera {
             distortion: distortion::BrownConrady::default(),
             motion: None,
             shutter: Shutter::Global,
+            truth_per_row: false,
             diffraction: false,
             fx: 0.0,
             fy: 0.0,
@@ -225,6 +230,19 @@ impl Camera {
         }
     }
 
+    /// The offset of the ground truth's time for `row` from the frame time, seconds: the row's
+    /// exposure offset `(row - (H-1)/2) row_readout_s` with a rolling shutter and
+    /// `truth_per_row`, else 0 (every row labelled at `t_k`).
+    #[inline]
+    pub fn row_time_offset_s(&self, row: f64) -> f64 {
+        match self.shutter {
+            Shutter::Rolling { row_readout_s } if self.truth_per_row => {
+                (row - (self.height as f64 - 1.0) * 0.5) * row_readout_s
+            }
+            _ => 0.0,
+        }
+    }
+
     /// The time of a sample of `row` in frame time `frame_time_s` with exposure `shutter_s`,
     /// `u` in [0, 1) placing it uniformly within the row's exposure interval.
     #[inline]
@@ -332,6 +350,25 @@ impl Camera {
     /// Pixel pitch, micrometres.
     pub fn pixel_pitch_um(&self) -> f32 {
         self.lens.pixel_pitch_um(self.width)
+    }
+
+    /// The full field of view the image covers along `axis`, degrees, from `K` (the lens
+    /// distortion aside): the angle between the chief rays through the outer edges of the
+    /// image, pixel edges `-0.5` and `W - 0.5` (`x`), `-0.5` and `H - 0.5` (`y`), or the
+    /// top-left and bottom-right corners (`diagonal`). With a centred principal point this is
+    /// `2 atan(W / (2 fx))`; for a thin lens `fx = s_i / pitch` includes the image distance
+    /// `s_i = f S / (S - f)`, so it is narrower than `2 atan(sensor_width / (2 f))`.
+    pub fn fov_deg(&self, axis: FovAxis) -> f64 {
+        let (fx, fy) = (self.fx as f64, self.fy as f64);
+        let (cx, cy) = (self.cx as f64, self.cy as f64);
+        let (w, h) = (self.width as f64, self.height as f64);
+        let ray = |u: f64, v: f64| glam::DVec3::new((u - cx) / fx, (v - cy) / fy, 1.0);
+        let (a, b) = match axis {
+            FovAxis::X => (ray(-0.5, cy), ray(w - 0.5, cy)),
+            FovAxis::Y => (ray(cx, -0.5), ray(cx, h - 0.5)),
+            FovAxis::Diagonal => (ray(-0.5, -0.5), ray(w - 0.5, h - 0.5)),
+        };
+        a.angle_between(b).to_degrees()
     }
 }
 
@@ -445,6 +482,41 @@ mod tests {
         assert!((r.x_axis - Vec3::X).length() < 1e-6, "x right");
         assert!((r.y_axis + Vec3::Y).length() < 1e-6, "y down");
         assert!((r.z_axis + Vec3::Z).length() < 1e-6, "z forward");
+    }
+
+    #[test]
+    fn field_of_view_comes_from_k_and_includes_the_thin_lens_image_distance() {
+        // tests/data/good/thin_lens.toml's optics: f = 50 mm, 320 x 240 px on the 32 x 24 mm
+        // used of a full-frame sensor (0.1 mm pitch), focused at 2 m, principal point offset.
+        let lens = Pinhole {
+            focal_length_mm: 50.0,
+            sensor_width_mm: 32.0,
+            sensor_height_mm: 24.0,
+        };
+        let pinhole = Camera::new(320, 240, lens, Vec3::ZERO, Mat3::IDENTITY);
+        // 2 atan(16 / 50) = 35.489 deg; 2 atan(12 / 50) = 26.992 deg; 2 atan(20 / 50) = 43.603 deg.
+        assert!((pinhole.fov_deg(FovAxis::X) - 35.489).abs() < 1e-3);
+        assert!((pinhole.fov_deg(FovAxis::Y) - 26.992).abs() < 1e-3);
+        assert!((pinhole.fov_deg(FovAxis::Diagonal) - 43.603).abs() < 1e-3);
+        let thin = pinhole.clone().with_thin_lens(ThinLens {
+            f_number: 2.0,
+            focus_distance_m: 2.0,
+            aperture: ApertureShape::Round,
+        });
+        // s_i = 50 * 2000 / 1950 = 51.282 mm: 2 atan(16 / 51.282) = 34.656 deg.
+        let want = 2.0 * (16.0f64 / (50.0 * 2000.0 / 1950.0)).atan().to_degrees();
+        assert!((want - 34.656).abs() < 1e-3);
+        assert!(
+            (thin.fov_deg(FovAxis::X) - want).abs() < 1e-4,
+            "{}",
+            thin.fov_deg(FovAxis::X)
+        );
+        // An off-centre principal point: the two half-angles differ, their sum is the view.
+        let off = thin.with_principal_point_offset(Vec2::new(2.0, -1.5));
+        let fx = off.fx as f64;
+        let want = ((off.cx as f64 + 0.5) / fx).atan() + ((319.5 - off.cx as f64) / fx).atan();
+        assert!((off.fov_deg(FovAxis::X) - want.to_degrees()).abs() < 1e-6);
+        assert!(off.fov_deg(FovAxis::X) < 34.656, "an offset narrows the total view");
     }
 
     #[test]

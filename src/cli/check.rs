@@ -55,8 +55,21 @@ pub fn summary(scene: &Scene) -> String {
         cam.lens.sensor_width_mm,
         cam.lens.sensor_height_mm,
         cam.pixel_pitch_um(),
-        cam.lens.fov(crate::camera::FovAxis::X).to_degrees()
+        cam.fov_deg(crate::camera::FovAxis::X)
     );
+    if let Some(tl) = &cam.thin_lens {
+        let n = if cam.exposure.chooses_f_number() {
+            "f-number chosen by the meter".to_string()
+        } else {
+            format!("f/{}", tl.f_number)
+        };
+        let _ = writeln!(
+            s,
+            "lens       thin lens, {n}, focused at {:.3} m, sensor at s_i = {:.3} mm",
+            tl.focus_distance_m,
+            cam.sensor_distance_mm()
+        );
+    }
     let r = &scene.render;
     let _ = writeln!(
         s,

@@ -49,8 +49,8 @@ pub fn run(args: &EmvaArgs) -> Result<()> {
     }
     let result = emva::measure(&params, iso, EXPOSURE_TIME_S, FRAME_SIZE, FRAME_SIZE, LEVELS, SEED);
     println!(
-        "EMVA 1288 (Release 4.0 Linear) of {} at ISO {iso}, {EXPOSURE_TIME_S} s, {} pixels",
-        args.sensor, result.pixels
+        "EMVA 1288 (Release 4.0 Linear) of {} at ISO {iso} (base ISO {}: K = {} DN/e- x ISO / base ISO, as in a render), {EXPOSURE_TIME_S} s, {} pixels",
+        args.sensor, params.base_iso, params.conversion_gain_dn_per_e, result.pixels
     );
     print!("{}", emva::to_text(&result, &params));
     let dir = args

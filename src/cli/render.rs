@@ -266,6 +266,15 @@ pub fn write_frame(
     let json = out.join("camera.json");
     let mut record = crate::camera::metadata::camera_json(&frame.camera, &frame.choice, &frame.imaging, frame_time_s);
     record["sensor"] = sensor_json(sensor, frame);
+    if frame.raw.is_some() {
+        // Where this sensor clips at this ISO (78 / ISO only at or above its base ISO).
+        record["exposure"]["saturation_exposure_lux_s"] =
+            serde_json::json!(crate::sensor::pipeline::saturation_exposure_lux_s(
+                sensor,
+                frame.camera.pixel_pitch_um() as f64,
+                frame.imaging.settings.iso
+            ));
+    }
     let text = serde_json::to_string_pretty(&record).map_err(|e| Error::Runtime(format!("camera.json: {e}")))?;
     io::write_atomic(&json, text.as_bytes())?;
     files.push(png);
@@ -295,6 +304,7 @@ fn sensor_json(sensor: &crate::sensor::SensorConfig, frame: &Frame) -> serde_jso
         "analog_gain": p.analog_gain(iso),
         "system_gain_dn_per_e": p.system_gain(iso),
         "saturation_e": p.saturation_e(iso),
+        "saturation_dn": p.saturation_dn(iso),
         "snr_max": p.snr_max(iso),
         "dynamic_range_db": p.dynamic_range_db(iso),
         "black_level_dn": p.black_level_dn,

@@ -123,7 +123,18 @@ pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
                 FovAxis::Y => sensor_h,
                 FovAxis::Diagonal => sensor_w.hypot(sensor_h),
             };
-            focal_length_for_fov(extent, deg.to_radians())
+            // The view is honoured where the image is formed: a pinhole's sensor sits at f, a
+            // thin lens's at the image distance s_i = f S / (S - f) of its focus plane, so
+            // the requested view fixes s_i and the focal length is f = s_i S / (S + s_i).
+            let sensor_distance_mm = focal_length_for_fov(extent, deg.to_radians());
+            match (&c.focus_distance_m, thin) {
+                (Some(s), true) => {
+                    let focus_mm = ctx.positive(s, "focus_distance_m")? as f64 * 1000.0;
+                    let s_i = sensor_distance_mm as f64;
+                    (s_i * focus_mm / (focus_mm + s_i)) as f32
+                }
+                _ => sensor_distance_mm,
+            }
         }
         (Some(f), Some(_)) => return Err(ctx.err(f.span(), "give either `focal_length_mm` or `fov_deg`, not both")),
         (None, None) => {
@@ -157,10 +168,17 @@ pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
                     ));
                 }
             }
+            // Keys given as position + look_at re-aim between keys (motion.rs) when all are.
+            let mut aims = Vec::new();
             let k = ctx.keyframes(keys, |k| {
                 let kd = k.get_ref();
                 if let Some(s) = &kd.scale {
                     return Err(ctx.err(s.span(), "key `scale`: cameras do not scale"));
+                }
+                if let Some(t) = &kd.look_at {
+                    let up = kd.up.as_ref().map_or(Ok(Vec3::Y), |u| ctx.vec3(u, "up"))?;
+                    let target = ctx.vec3(t, "look_at")?;
+                    aims.push((*kd.time_s.get_ref(), crate::motion::Aim { target, up }));
                 }
                 let (p, r) = pose(
                     ctx,
@@ -173,6 +191,12 @@ pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
                 )?;
                 Ok((p, Quat::from_mat3(&r), Vec3::ONE))
             })?;
+            let n_keys = k.keys().len();
+            let k = if aims.len() == n_keys {
+                k.clone().with_aims(aims).unwrap_or(k)
+            } else {
+                k
+            };
             let (p, r, _) = k.pose(k.keys()[0].time_s);
             (position, rotation) = (p, Mat3::from_quat(r));
             motion = Some(k);
@@ -206,11 +230,17 @@ pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
                     format!("key `row_readout_s`: expected a time in (0, 1) seconds, got {row_readout_s}"),
                 ));
             }
+            if let Some(t) = &c.truth_time {
+                camera.truth_per_row = ctx.choice(t, "truth_time", &["frame", "row"])? == "row";
+            }
             Shutter::Rolling { row_readout_s }
         }
         _ => {
             if let Some(r) = &c.row_readout_s {
                 return Err(ctx.err(r.span(), "key `row_readout_s` needs shutter = \"rolling\""));
+            }
+            if let Some(t) = &c.truth_time {
+                return Err(ctx.err(t.span(), "key `truth_time` needs shutter = \"rolling\""));
             }
             Shutter::Global
         }
@@ -223,12 +253,19 @@ pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
     if thin {
         // The program chooses the f-number in shutter priority and program modes.
         let f_number = match &c.f_number {
-            Some(n) => ctx.in_range(n, "f_number", 0.5, 256.0)?,
+            Some(n) => range64(ctx, n, "f_number", 0.5, 256.0)? as f32,
             None if camera.exposure.chooses_f_number() => camera.exposure.given.f_number as f32,
             None => {
+                // Only an explicit mode keeps an f-number it was not given.
+                let (at, mode) = match &c.exposure_mode {
+                    Some(m) => (m.span(), m.get_ref().as_str()),
+                    None => (span, camera.exposure.mode.name()),
+                };
                 return Err(ctx.err(
-                    span,
-                    "[camera]: model \"thin_lens\" in this exposure mode needs key `f_number`",
+                    at,
+                    format!(
+                        "[camera]: model \"thin_lens\" with exposure_mode \"{mode}\" needs key `f_number` (0.5 … 256; the mode keeps the f-number), or exposure_mode \"program\" / \"shutter_priority\" to let the meter choose it"
+                    ),
                 ));
             }
         };
@@ -337,7 +374,7 @@ fn exposure_program(ctx: &Ctx, c: &CameraDesc, w: u32, h: u32) -> Result<Exposur
         if !keeps_n {
             return Err(ctx.err(n.span(), format!("key `f_number`: exposure_mode \"{mode}\" chooses the f-number; use \"manual\" or \"aperture_priority\" to set it")));
         }
-        p.given.f_number = ctx.in_range(n, "f_number", 0.5, 256.0)? as f64;
+        p.given.f_number = range64(ctx, n, "f_number", 0.5, 256.0)?;
     } else if keeps_n && !thin {
         p.given.f_number = 8.0;
     }
@@ -345,13 +382,13 @@ fn exposure_program(ctx: &Ctx, c: &CameraDesc, w: u32, h: u32) -> Result<Exposur
         if !keeps_t {
             return Err(ctx.err(t.span(), format!("key `shutter_s`: exposure_mode \"{mode}\" chooses the shutter time; use \"manual\" or \"shutter_priority\" to set it")));
         }
-        p.given.shutter_s = ctx.in_range(t, "shutter_s", 1e-6, 3600.0)? as f64;
+        p.given.shutter_s = range64(ctx, t, "shutter_s", 1e-6, 3600.0)?;
     }
     if let Some(s) = &c.iso {
-        p.given.iso = ctx.in_range(s, "iso", 1.0, 1e7)? as f64;
+        p.given.iso = range64(ctx, s, "iso", 1.0, 1e7)?;
     }
     if let Some(e) = &c.exposure_compensation_ev {
-        p.compensation_ev = ctx.in_range(e, "exposure_compensation_ev", -10.0, 10.0)? as f64;
+        p.compensation_ev = range64(ctx, e, "exposure_compensation_ev", -10.0, 10.0)?;
     }
     if let Some(m) = &c.metering {
         let name = ctx.choice(m, "metering", &["center_weighted", "average", "spot"])?;
@@ -401,19 +438,19 @@ fn exposure_program(ctx: &Ctx, c: &CameraDesc, w: u32, h: u32) -> Result<Exposur
         }
     }
     if auto {
-        let max_iso =
-            c.auto_iso_max
-                .as_ref()
-                .map_or(Ok(6400.0), |v| ctx.in_range(v, "auto_iso_max", p.given.iso as f32, 1e7))? as f64;
+        let max_iso = c
+            .auto_iso_max
+            .as_ref()
+            .map_or(Ok(6400.0), |v| range64(ctx, v, "auto_iso_max", p.given.iso, 1e7))?;
         let slowest = c
             .slowest_shutter_s
             .as_ref()
-            .map(|v| ctx.in_range(v, "slowest_shutter_s", 1e-6, 3600.0))
+            .map(|v| range64(ctx, v, "slowest_shutter_s", 1e-6, 3600.0))
             .transpose()?;
         p.auto_iso = Some(AutoIso {
             min_iso: p.given.iso,
             max_iso,
-            slowest_shutter_s: slowest.map(f64::from),
+            slowest_shutter_s: slowest,
         });
     }
     if let Some(t) = &c.transmittance {
@@ -423,6 +460,22 @@ fn exposure_program(ctx: &Ctx, c: &CameraDesc, w: u32, h: u32) -> Result<Exposur
         p.natural_vignetting = *v.get_ref();
     }
     Ok(p)
+}
+
+/// A finite number in `[lo, hi]`, kept in double precision: exposure settings are written
+/// back to `camera.json` as given (`shutter_s = 0.01` stays 0.01, not 0.0099999998).
+fn range64(ctx: &Ctx, v: &Sp<f64>, key: &str, lo: f64, hi: f64) -> Result<f64> {
+    let x = *v.get_ref();
+    if x.is_finite() && (lo..=hi).contains(&x) {
+        Ok(x)
+    } else if !x.is_finite() {
+        Err(ctx.err(v.span(), format!("key `{key}`: expected a finite number, got {x}")))
+    } else {
+        Err(ctx.err(
+            v.span(),
+            format!("key `{key}`: expected a number in [{lo}, {hi}], got {x}"),
+        ))
+    }
 }
 
 /// A camera pose from `position` + `look_at` (+ `up`) or `translate` (+ `rotate_deg`):

@@ -82,7 +82,7 @@ pub struct CameraDesc {
     /// `"pinhole"` (default) or `"thin_lens"`.
     pub model: Option<Sp<String>>,
     /// f-number N = f / aperture diameter (thin lens: depth of field; both: exposure).
-    pub f_number: Option<Sp<f32>>,
+    pub f_number: Option<Sp<f64>>,
     /// Distance of the plane in focus, metres (thin lens).
     pub focus_distance_m: Option<Sp<f32>>,
     /// Number of straight aperture blades, 3 to 32 (thin lens; default: a round aperture).
@@ -94,11 +94,11 @@ pub struct CameraDesc {
     /// `"program"` (default), `"aperture_priority"`, `"shutter_priority"` or `"manual"`.
     pub exposure_mode: Option<Sp<String>>,
     /// Exposure time, seconds (manual, shutter priority).
-    pub shutter_s: Option<Sp<f32>>,
+    pub shutter_s: Option<Sp<f64>>,
     /// ISO speed (default 100; with auto ISO the lowest it uses).
-    pub iso: Option<Sp<f32>>,
+    pub iso: Option<Sp<f64>>,
     /// Exposure compensation, EV (default 0; +1 doubles the exposure).
-    pub exposure_compensation_ev: Option<Sp<f32>>,
+    pub exposure_compensation_ev: Option<Sp<f64>>,
     /// `"center_weighted"` (default), `"average"` or `"spot"`.
     pub metering: Option<Sp<String>>,
     /// Spot meter centre `[u, v]`, pixels (default: the image centre).
@@ -109,9 +109,9 @@ pub struct CameraDesc {
     /// exposing longer than `slowest_shutter_s`.
     pub auto_iso: Option<Sp<bool>>,
     /// Highest ISO auto ISO may use (default 6400).
-    pub auto_iso_max: Option<Sp<f32>>,
+    pub auto_iso_max: Option<Sp<f64>>,
     /// Slowest hand-held shutter time for auto ISO, seconds (default 1 / f_eq).
-    pub slowest_shutter_s: Option<Sp<f32>>,
+    pub slowest_shutter_s: Option<Sp<f64>>,
     /// Lens transmittance in (0, 1] (default 1).
     pub transmittance: Option<Sp<f32>>,
     /// Natural vignetting, the cos^4 law (default true).
@@ -124,6 +124,9 @@ pub struct CameraDesc {
     pub shutter: Option<Sp<String>>,
     /// Rolling shutter: time between the readout of consecutive rows, seconds.
     pub row_readout_s: Option<Sp<f64>>,
+    /// Rolling shutter: when the ground truth is taken, `"frame"` (default: every row at the
+    /// frame time) or `"row"` (each row at its own exposure time, matching the pixels).
+    pub truth_time: Option<Sp<String>>,
     /// Keyframed camera motion, instead of `position` / `translate`.
     pub keyframes: Option<Sp<Vec<Sp<KeyDesc>>>>,
     /// Centre of projection, metres (with `look_at`).

@@ -74,6 +74,17 @@ pub fn sensor(ctx: &Ctx, s: Option<&Sp<SensorDesc>>) -> Result<SensorConfig> {
     if let Some(b) = &d.bits {
         params.bits = ctx.int_in(b, "bits", 8, 16)? as u32;
     }
+    // One rule for the base ISO (unity analog gain): the `base_iso` key, else the ISO 12232
+    // saturation-based speed at unity gain, as every preset has it; so a key that moves the
+    // saturation point re-derives it.
+    let moves_saturation = d.quantum_efficiency.is_some()
+        || d.full_well_e.is_some()
+        || d.conversion_gain_dn_per_e.is_some()
+        || d.black_level_dn.is_some()
+        || d.bits.is_some();
+    if d.base_iso.is_none() && moves_saturation && params.black_level_dn < params.max_dn() {
+        params.base_iso = params.saturation_based_iso();
+    }
     if params.black_level_dn >= ((1u64 << params.bits) - 1) as f64 {
         let span = d.black_level_dn.as_ref().map_or(s.span(), |v| v.span());
         return Err(ctx.err(
@@ -185,6 +196,29 @@ pub fn sensor(ctx: &Ctx, s: Option<&Sp<SensorDesc>>) -> Result<SensorConfig> {
         },
         injectors,
     })
+}
+
+/// A warning when the camera's ISO is below the sensor's base ISO and its pixels clip
+/// before `78 / iso` lux s (the full well fills before the ADC's range): the meter, which
+/// exposes for the ISO set (an extended "L" ISO of a real camera), then leaves that much
+/// less headroom. `None` for the ideal sensor, or where the sensor saturates at `78 / iso`.
+pub fn iso_warning(camera: &crate::camera::Camera, sensor: &SensorConfig) -> Option<String> {
+    let iso = camera.exposure.given.iso;
+    let base = sensor.params.base_iso;
+    if sensor.is_ideal() || iso >= base * (1.0 - 1e-9) {
+        return None;
+    }
+    let pitch = camera.pixel_pitch_um() as f64;
+    let h = crate::sensor::pipeline::saturation_exposure_lux_s(sensor, pitch, iso);
+    let h_iso = crate::camera::exposure::saturation_exposure_lux_s(iso);
+    if h >= h_iso * (1.0 - 1e-6) {
+        return None;
+    }
+    Some(format!(
+        "[camera] iso = {iso} is below the base ISO {base:.1} of sensor \"{}\": the pixels clip at the full well at {h:.4} lux s, {:.2} EV before the 78 / ISO = {h_iso:.4} lux s the meter assumes (set iso >= {base:.1} for the full range)",
+        sensor.name,
+        (h_iso / h).log2()
+    ))
 }
 
 /// `white_balance = "illuminant"`: gains that neutralise the colour of the scene's

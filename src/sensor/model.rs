@@ -20,7 +20,12 @@ use crate::camera::exposure::{ISO_12232_SATURATION_CONSTANT, PHOTONS_PER_UM2_PER
 /// Every parameter of the simulated sensor, with units.
 ///
 /// The ISO scales the analog gain: `K(iso) = conversion_gain_dn_per_e * iso / base_iso`, with
-/// the read noise constant in electrons (input-referred) at every gain.
+/// the read noise constant in electrons (input-referred) at every gain. This is the one rule
+/// `camsim emva` and the frame pipeline both use; every preset's `base_iso` is its ISO 12232
+/// saturation-based speed at unity gain ([`SensorParams::saturation_based_iso`]), so at and
+/// above the base ISO a pixel saturates at `78 / iso` lux s; below it, once the full well
+/// fills before the ADC's range, at the full well's exposure whatever the ISO
+/// ([`SensorParams::saturation_exposure_lux_s`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SensorParams {
     /// Pixel pitch, µm (square pixels).
@@ -193,6 +198,20 @@ impl SensorParams {
     pub fn saturation_e(&self, iso: f64) -> f64 {
         self.full_well_e
             .min((self.max_dn() - self.black_level_dn) / self.system_gain(iso))
+    }
+
+    /// The DN at which the output saturates at `iso` (the plateau of an overexposed pixel):
+    /// `min(black + K mu_e.sat, 2^bits - 1)`.
+    pub fn saturation_dn(&self, iso: f64) -> f64 {
+        (self.black_level_dn + self.system_gain(iso) * self.saturation_e(iso)).min(self.max_dn())
+    }
+
+    /// The sensor-plane exposure (lux s, at 555 nm) that saturates a pixel of quantum
+    /// efficiency `eta` at `iso`: `mu_e.sat / (eta pitch^2 4.09e3)`, the dark signal aside.
+    /// At or above the base ISO of a preset it is `78 / iso`; below it, where the full well
+    /// clips before the ADC, it stays at the full well's exposure.
+    pub fn saturation_exposure_lux_s(&self, iso: f64, eta: f64) -> f64 {
+        self.saturation_e(iso) / (eta * photons_per_pixel(1.0, self.pixel_pitch_um))
     }
 
     /// The linear model's mean signal, DN, of a pixel receiving `photons` mean photons on

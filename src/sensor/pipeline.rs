@@ -28,10 +28,10 @@ pub struct Raw {
 /// The sensor's parameters on the camera's pixels. A render's pixels are rarely the
 /// preset's size, so the same sensor technology is scaled to them: full well and dark
 /// current grow with the pixel area (constant charge density), the conversion gain shrinks
-/// with it (the same DN range), read noise stays per pixel. The base ISO then follows from
-/// ISO 12232's saturation-based speed, so that at ISO S a pixel saturates at `H_sat = 78 / S`
-/// lux s: `S_base = 78 eta_G n_ph A / sat_e(unity gain)` (`n_ph` photons per um^2 per lux s,
-/// `A` the pixel area), which does not depend on the pitch.
+/// with it (the same DN range), read noise stays per pixel. The base ISO is the sensor's own
+/// (`K(iso) = K_unity iso / base_iso`, the rule `camsim emva` uses too): the scaling keeps
+/// the saturation exposure in lux s, the saturation DN and so the saturation-based speed,
+/// whatever the pitch.
 pub fn params_for_pixel(config: &SensorConfig, pitch_um: f64) -> crate::sensor::model::SensorParams {
     let mut p = config.params.clone();
     let area_ratio = (pitch_um / p.pixel_pitch_um).powi(2);
@@ -39,11 +39,24 @@ pub fn params_for_pixel(config: &SensorConfig, pitch_um: f64) -> crate::sensor::
     p.full_well_e *= area_ratio;
     p.conversion_gain_dn_per_e /= area_ratio;
     p.dark_current_e_per_s *= area_ratio;
-    p.base_iso = 1.0;
-    let sat_e = p.saturation_e(1.0);
-    let eta = p.quantum_efficiency[1];
-    p.base_iso = 78.0 * eta * photons_per_pixel(1.0, pitch_um) / sat_e;
     p
+}
+
+/// Quantum efficiency of the pixels that saturate first under grey light: the green one
+/// of a monochrome sensor (which counts luminance photons, see [`capture_frame`]), the
+/// highest of a CFA's.
+pub fn first_to_saturate_eta(config: &SensorConfig) -> f64 {
+    let q = config.params.quantum_efficiency;
+    match config.cfa {
+        None => q[1],
+        Some(_) => q.iter().copied().fold(0.0, f64::max),
+    }
+}
+
+/// The sensor-plane exposure (lux s) at which the camera's pixels (pitch `pitch_um`) saturate
+/// at `iso`: `78 / iso` at or above the base ISO, the full-well clip point below it.
+pub fn saturation_exposure_lux_s(config: &SensorConfig, pitch_um: f64, iso: f64) -> f64 {
+    params_for_pixel(config, pitch_um).saturation_exposure_lux_s(iso, first_to_saturate_eta(config))
 }
 
 /// Captures `exposure` (RGB lux s per pixel, luminance-scaled) with `config` at `iso` and
@@ -69,9 +82,7 @@ pub fn capture_frame(
     };
     let params = params_for_pixel(config, pitch_um);
     let (dn, expected_dn) = capture(&photons, channel, width, height, &params, settings, &config.injectors);
-    let k = params.system_gain(settings.iso);
-    let max_dn = ((1u64 << params.bits) - 1) as f64;
-    let white_dn = (params.black_level_dn + k * params.saturation_e(settings.iso)).min(max_dn);
+    let white_dn = params.saturation_dn(settings.iso);
     Raw {
         width,
         height,
@@ -97,4 +108,34 @@ pub fn develop(config: &SensorConfig, raw: &Raw) -> Vec<u8> {
         None => linear.iter().map(|v| Vec3::splat(*v)).collect(),
     };
     config.development.develop(&rgb)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pixel_scaling_keeps_base_iso_saturation_exposure_and_plateau() {
+        for name in crate::sensor::presets::PRESET_NAMES {
+            let config = SensorConfig {
+                params: crate::sensor::presets::preset(name).unwrap(),
+                ..SensorConfig::ideal()
+            };
+            let own = &config.params;
+            for pitch in [0.5, own.pixel_pitch_um, 12.0] {
+                let p = params_for_pixel(&config, pitch);
+                assert_eq!(p.base_iso, own.base_iso, "{name} at {pitch} um");
+                for iso in [own.base_iso / 2.0, own.base_iso, own.base_iso * 4.0] {
+                    let (a, b) = (p.saturation_dn(iso), own.saturation_dn(iso));
+                    assert!(
+                        (a / b - 1.0).abs() < 1e-12,
+                        "{name} at {pitch} um, ISO {iso}: {a} vs {b} DN"
+                    );
+                    let h = saturation_exposure_lux_s(&config, pitch, iso);
+                    let h0 = own.saturation_exposure_lux_s(iso, own.quantum_efficiency[1]);
+                    assert!((h / h0 - 1.0).abs() < 1e-12, "{name}: {h} vs {h0} lux s");
+                }
+            }
+        }
+    }
 }

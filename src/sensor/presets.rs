@@ -10,9 +10,11 @@
 //! does not clip at 0). Defect rates are 0: they belong to one unit, not to the model.
 //!
 //! The real sensors' conversion gain puts the ADC's range exactly at the full well at unity
-//! analog gain, `K = (2^bits - 1 - black) / full_well`, and their base ISO is their
-//! ISO 12232 saturation-based speed ([`SensorParams::saturation_based_iso`]): IMX174 about
-//! ISO 258, IMX455 about 71, the phone sensor about 62.
+//! analog gain, `K = (2^bits - 1 - black) / full_well`. Every preset's base ISO (unity analog
+//! gain) is its ISO 12232 saturation-based speed ([`SensorParams::saturation_based_iso`]):
+//! IMX174 about ISO 258, IMX455 about 71, the phone sensor about 62, `ideal` 98.6,
+//! `emva_example` exactly 100 (its pitch is chosen for that). `camsim emva` and a render use
+//! the same `base_iso` ([`SensorParams::system_gain`]).
 
 use crate::sensor::model::SensorParams;
 
@@ -22,7 +24,7 @@ pub const PRESET_NAMES: &[&str] = &["ideal", "imx174", "imx455", "phone", "emva_
 /// The preset called `name` (see [`PRESET_NAMES`]), or `None`.
 pub fn preset(name: &str) -> Option<SensorParams> {
     match name {
-        "ideal" => Some(SensorParams::ideal()),
+        "ideal" => Some(with_saturation_based_iso(SensorParams::ideal())),
         "imx174" => Some(imx174()),
         "imx455" => Some(imx455()),
         "phone" => Some(phone()),
@@ -31,11 +33,16 @@ pub fn preset(name: &str) -> Option<SensorParams> {
     }
 }
 
+/// `p` with its ISO 12232 saturation-based speed at unity gain as its base ISO.
+fn with_saturation_based_iso(mut p: SensorParams) -> SensorParams {
+    p.base_iso = p.saturation_based_iso();
+    p
+}
+
 /// A sensor whose ADC range ends at the full well at unity gain, with its ISO 12232 base ISO.
 fn real(mut p: SensorParams) -> SensorParams {
     p.conversion_gain_dn_per_e = (p.max_dn() - p.black_level_dn) / p.full_well_e;
-    p.base_iso = p.saturation_based_iso();
-    p
+    with_saturation_based_iso(p)
 }
 
 /// Common defaults of the real sensors: 25 °C, dark current doubling every 6 °C, temporal
@@ -109,11 +116,16 @@ fn phone() -> SensorParams {
 
 /// PHYSICS.md's worked example: eta 0.6, K 0.25 DN/e- at ISO 100 (the base ISO), read noise
 /// 2 e-, dark current 5 e-/s, full well 20 ke-, 12 bit, black level 64 DN; no fixed pattern,
-/// no defects. The pitch (5 µm) is not part of the example, which is stated in photons per
-/// pixel: it only converts an exposure in lux s to photons.
+/// no defects. The pitch is not part of the example, which is stated in photons per pixel: it
+/// only converts an exposure in lux s to photons, and it is chosen so that ISO 100 is the
+/// saturation-based speed, as for every preset: the ADC clips at `(4095 - 64) / 0.25 =
+/// 16 124 e-`, which ISO 12232 puts at `78 / 100 = 0.78` lux s, so
+/// `pitch = sqrt(16 124 / (0.6 * 0.78 * 4.09e3))` = 2.902 µm.
 fn emva_example() -> SensorParams {
+    let sat_e = (4095.0 - 64.0) / 0.25;
+    let h_sat = crate::camera::exposure::ISO_12232_SATURATION_CONSTANT / 100.0;
     SensorParams {
-        pixel_pitch_um: 5.0,
+        pixel_pitch_um: (sat_e / (0.6 * h_sat * crate::camera::exposure::PHOTONS_PER_UM2_PER_LUX_S_555NM)).sqrt(),
         quantum_efficiency: [0.6; 3],
         full_well_e: 20_000.0,
         read_noise_e: 2.0,
@@ -123,5 +135,31 @@ fn emva_example() -> SensorParams {
         black_level_dn: 64.0,
         bits: 12,
         ..base()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_preset_has_its_saturation_based_speed_as_base_iso() {
+        for name in PRESET_NAMES {
+            let p = preset(name).unwrap();
+            let s = p.saturation_based_iso();
+            assert!(
+                (p.base_iso / s - 1.0).abs() < 1e-12,
+                "{name}: base {} vs {s}",
+                p.base_iso
+            );
+            // At the base ISO the pixel saturates at 78 / ISO lux s, the exposure the meter assumes.
+            let eta = p.quantum_efficiency.iter().copied().fold(0.0, f64::max);
+            let h = p.saturation_exposure_lux_s(p.base_iso, eta);
+            assert!((h * p.base_iso / 78.0 - 1.0).abs() < 1e-12, "{name}: H_sat {h}");
+        }
+        let e = preset("emva_example").unwrap();
+        assert_eq!(e.base_iso, 100.0);
+        assert_eq!(e.system_gain(100.0), 0.25, "K = 0.25 DN/e- at ISO 100, as documented");
+        assert!((e.pixel_pitch_um - 2.902).abs() < 1e-3, "{}", e.pixel_pitch_um);
     }
 }
