@@ -16,7 +16,13 @@ For every annotation it checks, exactly:
   - keypoints: whole (x, y, v) triplets, as many as the category's keypoint names,
     v in {0, 1, 2}, v = 0 written as 0, 0, 0, labelled ones inside the image and equal
     to camsim_keypoints_px (u + 0.5, v + 0.5), num_keypoints == count of v > 0;
-  - 0 <= camsim_visible_fraction <= 1.
+  - 0 <= camsim_visible_fraction <= 1;
+and per category with keypoints: as many camsim_kpt_oks_sigmas as keypoint names, skeleton
+pairs within 1..n, and pycocotools' COCOeval in keypoint mode, run per category
+(params.catIds = [id], params.kpt_oks_sigmas = the category's camsim_kpt_oks_sigmas) with
+the truth itself as the detections (score 1), gives AP = 1. Categories differ in their
+keypoint counts, so one evaluation over all categories cannot run (COCOeval has one
+sigma array); this is the per-category recipe of docs/ground-truth.md.
 
 Prints one summary line (and one line per problem, naming the image, the annotation
 id and what differed) and exits 0 when everything matches, 1 on any mismatch, 2 on a
@@ -32,6 +38,7 @@ import numpy as np
 import png
 from pycocotools import mask as mask_utils
 from pycocotools.coco import COCO
+from pycocotools.cocoeval import COCOeval
 
 
 def read_instance_png(path):
@@ -122,6 +129,41 @@ def check_annotation(coco, ann, seq_dir, instance_cache, problems):
     check_keypoints(ann, img, coco.cats.get(ann["category_id"]), problems, where)
 
 
+def check_keypoint_eval(coco, problems):
+    """Per category with keypoints: sigmas and skeleton well-formed, and COCOeval's keypoint
+    mode with the truth as detections scores AP = 1. Returns the categories evaluated."""
+    evaluated = []
+    for cat in coco.loadCats(coco.getCatIds()):
+        names = cat.get("keypoints", [])
+        where = f"category {cat['id']} ({cat['name']})"
+        sigmas = cat.get("camsim_kpt_oks_sigmas", [])
+        if len(sigmas) != len(names):
+            problems.append(f"{where}: {len(sigmas)} camsim_kpt_oks_sigmas for {len(names)} keypoints")
+            continue
+        if any(not (1 <= a <= len(names) and 1 <= b <= len(names)) for a, b in cat.get("skeleton", [])):
+            problems.append(f"{where}: a skeleton pair names a keypoint outside 1..{len(names)}")
+        if not names:
+            continue
+        anns = [a for a in coco.loadAnns(coco.getAnnIds(catIds=[cat["id"]])) if a.get("num_keypoints", 0) > 0]
+        if not anns:
+            continue
+        dets = [{"image_id": a["image_id"], "category_id": a["category_id"], "keypoints": a["keypoints"],
+                 "score": 1.0} for a in anns]
+        with contextlib.redirect_stdout(io.StringIO()):  # COCOeval prints progress and tables
+            dt = coco.loadRes(dets)
+            ev = COCOeval(coco, dt, "keypoints")
+            ev.params.catIds = [cat["id"]]
+            ev.params.kpt_oks_sigmas = np.asarray(sigmas, dtype=np.float64)
+            ev.evaluate()
+            ev.accumulate()
+            ev.summarize()
+        ap = float(ev.stats[0])
+        if abs(ap - 1.0) > 1e-9:
+            problems.append(f"{where}: keypoint AP of the truth against itself is {ap}, expected 1")
+        evaluated.append(f"{cat['name']} ({len(names)} keypoints, {len(anns)} annotations): AP {ap:.3f}")
+    return evaluated
+
+
 def main(argv):
     if len(argv) != 2 or argv[1] in ("-h", "--help"):
         print(__doc__.strip().splitlines()[2], file=sys.stderr)
@@ -143,8 +185,15 @@ def main(argv):
             check_annotation(coco, ann, seq_dir, cache, problems)
         except Exception as e:  # a malformed annotation must not stop the other checks
             problems.append(f"annotation {ann.get('id')}: cannot check: {type(e).__name__}: {e}")
+    try:
+        evaluated = check_keypoint_eval(coco, problems)
+    except Exception as e:  # pycocotools raises on files its keypoint mode cannot take
+        evaluated = []
+        problems.append(f"keypoint evaluation per category failed: {type(e).__name__}: {e}")
     for p in problems:
         print(p)
+    for e in evaluated:
+        print(f"coco_check: keypoint evaluation per category: {e}")
     n_img, n_ann = len(coco.imgs), len(coco.anns)
     verdict = "OK" if not problems else f"{len(problems)} mismatches"
     print(f"coco_check: {seq_dir}: {n_img} images, {n_ann} annotations, {len(coco.cats)} categories: {verdict}")

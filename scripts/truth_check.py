@@ -8,7 +8,8 @@ Renders scenes/motion.toml (two frames, small) with its ground truth, then for e
     channels as uint32, f32 as float32;
   - flow_fwd.flo / flow_bwd.flo (parsed here with numpy, Middlebury layout) equal the EXR's
     flow channels bit for bit where finite, and Middlebury's unknown (1e10) where not;
-  - the KITTI PNGs (read with pypng) hold round(flow * 64) + 2^15 and the in-view bit;
+  - the KITTI PNGs (read with pypng) hold round(flow * 64) + 2^15 and the valid bit (in view
+    at the other time and the code within [0, 65535]);
   - depth_mm.png equals round(depth_z * 1000) where valid, 0 elsewhere;
   - instance.png equals the EXR's instance_id;
 and then annotations.json with pycocotools (scripts/coco_check.py). Exits 1 on any mismatch.
@@ -72,11 +73,16 @@ def check_frame(d, problems):
                 problems.append(f"{d}: {name}.flo: unknown flow not written as 1e10")
         k = read_png(os.path.join(d, f"{name}_kitti.png"))
         occl = ch["occlusion_fwd" if name == "flow_fwd" else "occlusion_bwd"]
+        codes = {c: np.floor(ch[f"{name}.{c}"].astype(np.float64) * 64 + 32768 + 0.5) for c in "UV"}
+        # Valid: in view at the other time, and both codes storable (|flow| within ~512 px;
+        # beyond it camsim writes the pixel invalid instead of clamping).
         valid = (occl & 2) == 0
+        for q in codes.values():
+            valid &= np.isfinite(q) & (q >= 0) & (q <= 65535)
         if not np.array_equal(k[..., 2] > 0, valid):
-            problems.append(f"{d}: {name}_kitti.png valid bit differs from the out-of-view mask")
+            problems.append(f"{d}: {name}_kitti.png valid bit differs from the out-of-view mask and range")
         for plane, c in ((0, "U"), (1, "V")):
-            want = np.clip(np.floor(ch[f"{name}.{c}"].astype(np.float64) * 64 + 32768 + 0.5), 0, 65535)
+            want = codes[c]
             if not np.array_equal(k[..., plane][valid], want[valid].astype(np.uint32)):
                 problems.append(f"{d}: {name}_kitti.png {c} is not round(64 flow) + 2^15")
     depth = read_png(os.path.join(d, "depth_mm.png"))

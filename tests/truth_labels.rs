@@ -210,9 +210,16 @@ fn coco_masks_boxes_and_keypoints_agree_with_the_truth() {
             extents,
             "labels.json box is the same box on pixel edges"
         );
-        // The amodal box holds the visible one.
+        // The amodal box (the projected mesh's exact extent) holds the centres of the visible
+        // box's outermost pixels (a pixel is in the mask when the object covers its centre).
         let a = obj.bbox_amodal.unwrap();
-        assert!(a[0] <= b[0] + 1e-3 && a[1] <= b[1] + 1e-3 && a[2] >= b[2] - 1e-3 && a[3] >= b[3] - 1e-3);
+        assert!(
+            a[0] <= b[0] + 0.5 + 1e-3
+                && a[1] <= b[1] + 0.5 + 1e-3
+                && a[2] >= b[2] - 0.5 - 1e-3
+                && a[3] >= b[3] - 0.5 - 1e-3,
+            "amodal {a:?} visible {b:?}"
+        );
     }
     let front = &ft.objects[0];
     let behind = &ft.objects[1];

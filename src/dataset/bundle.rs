@@ -108,7 +108,8 @@ impl FrameTruth {
             flo::write_flo(&path, w, h, &du, &dv)?;
             files.push(path);
             // KITTI's valid bit: the point is in view at the other time (KITTI's "flow_occ":
-            // occluded points keep their motion; the occlusion mask is in truth.exr).
+            // occluded points keep their motion; the occlusion mask is in truth.exr), and the
+            // writer also clears it where the flow is beyond the format's +/-512 px.
             let valid: Vec<bool> = field.occlusion.iter().map(|&o| o & OUT_OF_VIEW == 0).collect();
             let path = dir.join(format!("{name}_kitti.png"));
             kitti::write_kitti_flow(&path, w, h, &field.du, &field.dv, &valid)?;
@@ -193,8 +194,11 @@ pub fn truth_layers(ft: &FrameTruth) -> Layers {
 /// Writes `annotations.json` (COCO; see [`crate::dataset::coco`]) for frames `0..frames` of
 /// a sequence folder, built from each frame's `labels.json` and `instance.png`. A sequence's
 /// frames are `frame_NNNNNN/`; a single frame (`frames == 1`) may sit in the folder itself.
-/// Image ids are `k + 1`; categories are the scene's classes (id = class id).
+/// Image ids are `k + 1`; categories are the scene's classes (id = class id), each with its
+/// keypoint names, skeleton ([`SceneFeatures::skeleton`] of its instance with the most
+/// keypoints) and OKS sigmas for a per-category keypoint evaluation.
 pub fn write_annotations(scene: &Scene, sequence_dir: &Path, frames: u32) -> Result<PathBuf> {
+    let features = SceneFeatures::new(scene);
     let mut file = CocoFile {
         info: CocoInfo {
             // The file name only: the same sequence written to another folder is the same file.
@@ -216,6 +220,7 @@ pub fn write_annotations(scene: &Scene, sequence_dir: &Path, frames: u32) -> Res
             .map(|(i, name)| CocoCategory {
                 id: i as u32 + 1,
                 name: name.clone(),
+                skeleton: class_skeleton(scene, &features, i as u32 + 1),
                 ..Default::default()
             })
             .collect(),
@@ -257,6 +262,18 @@ pub fn write_annotations(scene: &Scene, sequence_dir: &Path, frames: u32) -> Res
     let path = sequence_dir.join("annotations.json");
     write_coco(&path, &file)?;
     Ok(path)
+}
+
+/// The COCO skeleton of class `class_id`: that of its instance with the most keypoints (the
+/// first such in file order), whose count names the category's keypoints.
+fn class_skeleton(scene: &Scene, features: &SceneFeatures, class_id: u32) -> Vec<[u32; 2]> {
+    let mut best: Option<usize> = None;
+    for (i, inst) in scene.instances.iter().enumerate() {
+        if inst.class_id == class_id && best.is_none_or(|b| features.keypoints[i].len() > features.keypoints[b].len()) {
+            best = Some(i);
+        }
+    }
+    best.map(|i| features.skeleton[i].clone()).unwrap_or_default()
 }
 
 /// The part of `labels.json` the COCO writer reads.

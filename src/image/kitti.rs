@@ -4,9 +4,11 @@
 //!
 //! KITTI flow PNG: 16-bit RGB, row-major, row 0 at the top. For a valid pixel
 //! `R = u * 64 + 2^15`, `G = v * 64 + 2^15` (flow in pixels, `u` rightwards, `v` downwards;
-//! rounded to nearest, clamped to `[0, 65535]`, so flow is stored in steps of 1/64 px within
-//! `[-512, +511.984375]` px) and `B = 1`. An invalid pixel is stored as `(0, 0, 0)`, as the
-//! devkit's C++ `writeFlowField` does. Reading follows the devkit's `readFlowField`: a pixel is
+//! rounded to nearest, so flow is stored in steps of 1/64 px within `[-512, +511.984375]` px)
+//! and `B = 1`. An invalid pixel is stored as `(0, 0, 0)`, as the devkit's C++ `writeFlowField`
+//! does. A flow component that does not round into `[0, 65535]` (beyond about +/-512 px) cannot
+//! be stored: [`write_kitti_flow`] writes that pixel invalid rather than clamped (the devkit
+//! clamps and keeps it valid, which stores a wrong flow as if it were true). Reading follows the devkit's `readFlowField`: a pixel is
 //! valid iff `B > 0`, and then `u = (R - 2^15) / 64`, `v = (G - 2^15) / 64`; an invalid pixel
 //! reads as `u = v = 0`.
 //!
@@ -57,6 +59,18 @@ pub fn quantize_kitti(x: f32) -> u16 {
     // that decide the rounding (tiny |x| cannot land on a half).
     let q = (f64::from(x) * f64::from(KITTI_FLOW_SCALE) + f64::from(KITTI_FLOW_OFFSET) + 0.5).floor();
     q.clamp(0.0, 65535.0) as u16
+}
+
+/// The stored value of a flow component `x` (pixels), `round(x * 64 + 2^15)` with halves
+/// rounded up, or `None` when that falls outside `[0, 65535]` or `x` is not finite: the flow
+/// cannot be stored. Representable: `-512 - 1/128 <= x < 512 - 1/128`, i.e. every `x` that
+/// rounds to a multiple of 1/64 in `[-512, 511.984375]` px.
+pub fn kitti_code(x: f32) -> Option<u16> {
+    if !x.is_finite() {
+        return None;
+    }
+    let q = (f64::from(x) * f64::from(KITTI_FLOW_SCALE) + f64::from(KITTI_FLOW_OFFSET) + 0.5).floor();
+    (0.0..=65535.0).contains(&q).then_some(q as u16)
 }
 
 /// Decodes a stored KITTI flow component to pixels: `(q - 2^15) / 64` (exact in f32).
@@ -111,8 +125,9 @@ fn wrong_type(path: &Path, img: &image::DynamicImage, expected: &str) -> Error {
 
 /// Writes a flow field (pixels; `u` rightwards, `v` downwards; row-major, row 0 at the top) as a
 /// KITTI 2015 flow PNG, atomically (see the module docs for the encoding). A pixel is written
-/// valid iff `valid` is true and both components are finite; invalid pixels are `(0, 0, 0)`.
-/// Flow beyond `[-512, 512)` px is clamped and stays valid, as in the devkit.
+/// valid iff `valid` is true and both components can be stored ([`kitti_code`]: finite, within
+/// about `[-512, 512)` px); invalid pixels are `(0, 0, 0)`. So flow beyond the format's range
+/// is marked invalid, never clamped into a wrong valid value (the devkit clamps).
 ///
 /// Errors (`Error::Runtime`) on a zero size or planes that do not hold `width * height` values;
 /// `Error::Io` if the file cannot be written.
@@ -120,10 +135,9 @@ pub fn write_kitti_flow(path: &Path, width: u32, height: u32, u: &[f32], v: &[f3
     let n = check_size(path, width, height, &[u.len(), v.len(), valid.len()])?;
     let mut rgb = Vec::with_capacity(3 * n);
     for ((&a, &b), &ok) in u.iter().zip(v).zip(valid) {
-        if ok && a.is_finite() && b.is_finite() {
-            rgb.extend_from_slice(&[quantize_kitti(a), quantize_kitti(b), 1]);
-        } else {
-            rgb.extend_from_slice(&[0, 0, 0]);
+        match (ok, kitti_code(a), kitti_code(b)) {
+            (true, Some(qa), Some(qb)) => rgb.extend_from_slice(&[qa, qb, 1]),
+            _ => rgb.extend_from_slice(&[0, 0, 0]),
         }
     }
     write_png16(path, width, height, &rgb, image::ExtendedColorType::Rgb16)
@@ -245,8 +259,9 @@ mod tests {
         write_kitti_flow(&p1, 4, 2, &u, &v, &valid).unwrap();
         let f = read_kitti_flow(&p1).unwrap();
         assert_eq!((f.width, f.height), (4, 2));
-        // Non-finite flow (pixels 5 and 6) is written invalid, as is the pixel marked invalid.
-        let expect_valid = vec![true, true, true, true, true, false, false, false];
+        // Non-finite flow (pixels 5 and 6) is written invalid, as is the pixel marked invalid,
+        // and flow beyond the format's range (pixels 3 and 4, |u| = 600 px): not clamped.
+        let expect_valid = vec![true, true, true, false, false, false, false, false];
         assert_eq!(f.valid, expect_valid);
         for i in 0..8 {
             if expect_valid[i] {
@@ -256,11 +271,33 @@ mod tests {
                 assert_eq!((f.u[i], f.v[i]), (0.0, 0.0));
             }
         }
-        // Beyond the clamp range: stored at the end of the range, still valid.
-        assert_eq!(f.u[3], 512.0 - 1.0 / 64.0);
-        assert_eq!(f.u[4], -512.0);
+        assert_eq!(f.v[2], 100.125); // a multiple of 1/64 is stored exactly
         write_kitti_flow(&p2, f.width, f.height, &f.u, &f.v, &f.valid).unwrap();
         assert_eq!(std::fs::read(&p1).unwrap(), std::fs::read(&p2).unwrap());
+    }
+
+    #[test]
+    fn flow_beyond_the_range_is_invalid_not_clamped() {
+        // The case: a 643.57 px flow used to be stored as 511.98 px, marked valid.
+        let lo = -512.0 - 1.0 / 128.0; // rounds to code 0 (halves up)
+        let hi = 512.0 - 1.0 / 128.0; // rounds up to code 65536: not storable
+        assert_eq!(kitti_code(lo), Some(0));
+        assert_eq!(kitti_code(lo - 1e-4), None);
+        assert_eq!(kitti_code(hi - 1e-4), Some(65535));
+        assert_eq!(kitti_code(hi), None);
+        assert_eq!(kitti_code(512.0 - 1.0 / 64.0), Some(65535));
+        assert_eq!(kitti_code(f32::NAN), None);
+        assert_eq!(kitti_code(1.0), Some(quantize_kitti(1.0)));
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("far.png");
+        let u = [643.57, -643.57, 0.0, 0.0, hi - 1e-4, lo];
+        let v = [0.0, 0.0, 643.57, -512.5, 0.0, 0.0];
+        write_kitti_flow(&path, 6, 1, &u, &v, &[true; 6]).unwrap();
+        let img = image::open(&path).unwrap().to_rgb16();
+        let blue: Vec<u16> = img.as_raw().chunks(3).map(|p| p[2]).collect();
+        assert_eq!(blue, [0, 0, 0, 0, 1, 1]);
+        let f = read_kitti_flow(&path).unwrap();
+        assert_eq!((f.u[4], f.u[5]), (512.0 - 1.0 / 64.0, -512.0));
     }
 
     #[test]

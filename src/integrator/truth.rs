@@ -15,8 +15,13 @@
 //! (defined for occluded points too; the background at infinity moves with the camera's
 //! rotation only), plus an occlusion / out-of-view mask from a ray test at that time.
 //!
-//! The chief ray is the thin lens's too, so the truth is the pinhole (all-in-focus) view;
-//! a rolling shutter's rows are all labelled at `t_k`.
+//! The chief ray is the thin lens's too, so the truth is the pinhole (all-in-focus) view.
+//! A rolling shutter's rows are all labelled at `t_k`, unless the camera asks for truth per
+//! row ([`Camera::truth_per_row`], scene key `truth_time = "row"`): then row `y` is traced at
+//! its own exposure time `t_k + (y - (H-1)/2) row_readout_s`, as the colour render exposes it,
+//! and a motion field to frame time `t_b` takes each point to where the rolling image of
+//! `t_b` shows it: the row `y'` it lands on at `t_b + (y' - (H-1)/2) row_readout_s`, found by
+//! fixed-point iteration (a contraction while the image moves less than a row per readout).
 
 use crate::camera::Camera;
 use crate::integrator::surface::SurfaceInteraction;
@@ -92,7 +97,8 @@ pub struct Truth {
     pub width: u32,
     /// Height, pixels.
     pub height: u32,
-    /// The time it shows, seconds (`t_k`).
+    /// The frame time it shows, seconds (`t_k`; with truth per row, row `y` shows
+    /// `t_k + camera.row_time_offset_s(y)`).
     pub time_s: f64,
     /// What each pixel sees (row-major).
     pub pixels: Vec<PixelTruth>,
@@ -254,9 +260,10 @@ impl Truth {
         let (w, h) = (camera.width, camera.height);
         let grid = options.coverage_grid.max(1);
         let n_inst = scene.instances.len();
+        let row_time = |y: u32| time_s + camera.row_time_offset_s(y as f64);
         let rows: Vec<Row> = (0..h)
             .into_par_iter()
-            .map(|y| truth_row(scene, world, camera, y, time_s, grid))
+            .map(|y| truth_row(scene, world, camera, y, row_time(y), grid))
             .collect();
         let mut pixels = Vec::with_capacity((w * h) as usize);
         let mut coverage = Vec::with_capacity((w * h) as usize);
@@ -268,9 +275,18 @@ impl Truth {
                 amodal_px[i as usize] += 1;
             }
         }
-        let (_, rotation) = camera.pose_at(time_s);
-        let to_camera = rotation.transpose();
-        let normal_camera = pixels.iter().map(|p| to_camera * p.normal).collect();
+        let to_camera = |y: u32| camera.pose_at(row_time(y)).1.transpose();
+        let normal_camera = if camera.truth_per_row {
+            let rows: Vec<_> = (0..h).map(to_camera).collect();
+            pixels
+                .iter()
+                .enumerate()
+                .map(|(i, p)| rows[i / w as usize] * p.normal)
+                .collect()
+        } else {
+            let to_camera = to_camera(0);
+            pixels.iter().map(|p| to_camera * p.normal).collect()
+        };
         Truth {
             width: w,
             height: h,
@@ -311,7 +327,11 @@ impl Truth {
                     .enumerate()
                     .map(|(x, p)| {
                         let pixel = Vec2::new(x as f32, y as f32);
-                        pixel_motion(scene, world, camera, p, pixel, time_to_s)
+                        if camera.truth_per_row {
+                            pixel_motion_rolling(scene, world, camera, p, pixel, time_to_s)
+                        } else {
+                            pixel_motion(scene, world, camera, p, pixel, time_to_s)
+                        }
                     })
                     .collect()
             })
@@ -338,6 +358,45 @@ impl Truth {
             occlusion,
         }
     }
+}
+
+/// [`pixel_motion`] into the rolling-shutter image of frame time `frame_time_s`: the point is
+/// carried to the time at which the row it lands on is exposed, `frame_time_s +
+/// camera.row_time_offset_s(row)`, by fixed-point iteration from the pixel's own row (at most
+/// 16 steps, stopping when the row moves by less than 1e-6 px).
+pub fn pixel_motion_rolling(
+    scene: &Scene,
+    world: &World,
+    camera: &Camera,
+    seen: &PixelTruth,
+    pixel: Vec2,
+    frame_time_s: f64,
+) -> (Vec2, Vec3, u32) {
+    let mut row = pixel.y as f64;
+    let mut out = pixel_motion(
+        scene,
+        world,
+        camera,
+        seen,
+        pixel,
+        frame_time_s + camera.row_time_offset_s(row),
+    );
+    for _ in 0..16 {
+        let next = pixel.y as f64 + out.0.y as f64;
+        if !next.is_finite() || (next - row).abs() < 1e-6 {
+            break;
+        }
+        row = next;
+        out = pixel_motion(
+            scene,
+            world,
+            camera,
+            seen,
+            pixel,
+            frame_time_s + camera.row_time_offset_s(row),
+        );
+    }
+    out
 }
 
 /// Where the point an anchor names is at `time_s`: a world point, or a direction.

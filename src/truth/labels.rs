@@ -2,13 +2,25 @@
 //! visibility, visible line segments and the homography of a planar object's plane to the
 //! neighbouring frames.
 //!
-//! Coordinates are camsim pixels (the centre of the top-left pixel at (0, 0)). A box is
-//! `[x_min, y_min, x_max, y_max]` on pixel *edges*: the visible box of a mask whose columns
-//! run from `u0` to `u1` is `[u0 - 0.5, .., u1 + 0.5, ..]`, so its width is the column count
-//! (the COCO writer converts to COCO's corner-origin `[x, y, w, h]`). The amodal box is the
-//! extent of the whole projected mesh, from its vertices and near-plane crossings, clipped to
-//! the image (with lens distortion, curved projected edges may bulge past it by a fraction of
-//! a pixel); `truncated` says whether the mesh reaches past the image border.
+//! Coordinates are camsim's continuous pixel coordinates (the centre of the top-left pixel at
+//! (0, 0), so pixel `(u, v)` is the square `[u - 0.5, u + 0.5] x [v - 0.5, v + 0.5]`). A box is
+//! `[x_min, y_min, x_max, y_max]` in them, and both boxes are extents of a set of points:
+//! - the **visible box** is the extent of the visible mask's pixel *squares*: a mask whose
+//!   columns run from `u0` to `u1` gives `[u0 - 0.5, .., u1 + 0.5, ..]`, so its width is the
+//!   column count (the COCO writer converts to COCO's corner-origin `[x, y, w, h]`);
+//! - the **amodal box** is the exact extent of the whole projected mesh (its vertices and
+//!   near-plane crossings, occluded parts included), not widened, clipped to the image
+//!   `[-0.5, W - 0.5] x [-0.5, H - 0.5]` (with lens distortion, curved projected edges may
+//!   bulge past it by a fraction of a pixel); `truncated` says whether the mesh reaches past
+//!   the image border. A mask pixel counts when the object covers its centre, so the visible
+//!   box can stick out of the amodal box by up to 0.5 px on a side, and the centres of its
+//!   outermost pixels lie within the amodal box.
+//!
+//! With a rolling shutter and truth per row ([`Camera::truth_per_row`]), every label is taken
+//! at the exposure time of the row it lands on: a keypoint (or a vertex, for the amodal box,
+//! or a line sample) is projected at `t_k + camera.row_time_offset_s(v)` with `v` its own row,
+//! found by fixed-point iteration; planar homographies are then not given (a rolling-shutter
+//! image of a moving plane is not a homography of it).
 //!
 //! Keypoints are the mesh's corners ([`features`]: box and polygon corners) plus the points
 //! the scene file lists, in that order. A keypoint is *visible* when it projects into the
@@ -37,13 +49,16 @@ pub struct SceneFeatures {
     /// Per instance: its plane `n . x = d` when all its triangles lie in one (within 1e-6 of
     /// its size).
     pub plane: Vec<Option<(DVec3, f64)>>,
+    /// Per instance: its skeleton, the feature edges that join two of its keypoints, as pairs
+    /// of 1-based keypoint indices (COCO's `skeleton`), sorted.
+    pub skeleton: Vec<Vec<[u32; 2]>>,
 }
 
 impl SceneFeatures {
     /// Finds the corners, feature edges and planes of every instance of `scene`.
     pub fn new(scene: &Scene) -> Self {
         let g = &scene.geometry;
-        let (mut keypoints, mut edges, mut plane) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut keypoints, mut edges, mut plane, mut skeleton) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for inst in &scene.instances {
             let tris: Vec<[u32; 3]> = g.triangles[inst.triangles.start as usize..inst.triangles.end as usize]
                 .iter()
@@ -52,6 +67,18 @@ impl SceneFeatures {
             let f = mesh_features(&g.positions, &tris, &FeatureOptions::default());
             let mut kp = f.corners;
             kp.extend_from_slice(&inst.keypoints);
+            // Feature edges end bit-exactly on the corners they join (features.rs).
+            let index = |p: Vec3| kp.iter().position(|&q| q == p).map(|i| i as u32 + 1);
+            let mut bones: Vec<[u32; 2]> = f
+                .edges
+                .iter()
+                .filter_map(|e| Some([index(e[0])?, index(e[1])?]))
+                .filter(|[a, b]| a != b)
+                .map(|[a, b]| [a.min(b), a.max(b)])
+                .collect();
+            bones.sort_unstable();
+            bones.dedup();
+            skeleton.push(bones);
             keypoints.push(kp);
             edges.push(f.edges);
             let pts: Vec<Vec3> = tris.iter().flatten().map(|&v| g.positions[v as usize]).collect();
@@ -69,6 +96,7 @@ impl SceneFeatures {
             keypoints,
             edges,
             plane,
+            skeleton,
         }
     }
 }
@@ -105,10 +133,12 @@ pub struct ObjectTruth {
     pub amodal_px: u64,
     /// `visible_px / amodal_px` (0 when the object is out of view).
     pub visible_fraction: f64,
-    /// Box of the visible mask, pixel edges `[x_min, y_min, x_max, y_max]`.
+    /// Box of the visible mask: the extent of its pixel squares, `[x_min, y_min, x_max,
+    /// y_max]` in pixels (a mask from column `u0` to `u1` spans `u0 - 0.5 ..= u1 + 0.5`).
     pub bbox_visible: Option<[f32; 4]>,
-    /// Box of the whole projected mesh (occluded parts included), pixel edges, clipped to the
-    /// image like KITTI's boxes of truncated objects.
+    /// Box of the whole projected mesh (occluded parts included): its exact extent, not
+    /// widened, `[x_min, y_min, x_max, y_max]` in pixels, clipped to the image
+    /// `[-0.5, W - 0.5] x [-0.5, H - 0.5]` like KITTI's boxes of truncated objects.
     pub bbox_amodal: Option<[f32; 4]>,
     /// The projected mesh reaches past the image border (KITTI's "truncated").
     pub truncated: bool,
@@ -169,8 +199,34 @@ fn homography(
     Some([h.row(0).to_array(), h.row(1).to_array(), h.row(2).to_array()])
 }
 
-/// Extent of the instance's projected triangles at `time_s`, pixel edges, clipped at a near
-/// plane 1 mm in front of the camera.
+/// Where the point `local` of instance `i` (in the space its triangles are stored in) appears
+/// in the image of frame time `time_s`: `(pixel, world point, time)`. With truth per row the
+/// time is that of the row the point lands on, `time_s + camera.row_time_offset_s(v)`, by
+/// fixed-point iteration (at most 16 steps, to 1e-6 px); else `time_s`.
+fn project_local(scene: &Scene, camera: &Camera, i: usize, local: Vec3, time_s: f64) -> (Option<Vec2>, Vec3, f64) {
+    let at = |t: f64| {
+        let p = object_transform(scene, i, t).point(local);
+        (camera.project_at(p, t), p, t)
+    };
+    let mut out = at(time_s);
+    if camera.truth_per_row {
+        let mut row = f64::NAN;
+        for _ in 0..16 {
+            let Some(q) = out.0 else { break };
+            let next = q.y as f64;
+            if (next - row).abs() < 1e-6 {
+                break;
+            }
+            row = next;
+            out = at(time_s + camera.row_time_offset_s(row));
+        }
+    }
+    out
+}
+
+/// Extent of the instance's projected triangles at `time_s` (with truth per row, each vertex
+/// at its row's time), continuous pixel coordinates, not widened, clipped at a near plane 1 mm
+/// in front of the camera.
 fn amodal_box(scene: &Scene, camera: &Camera, i: usize, time_s: f64) -> Option<[f32; 4]> {
     let inst = &scene.instances[i];
     let m = object_transform(scene, i, time_s);
@@ -178,28 +234,33 @@ fn amodal_box(scene: &Scene, camera: &Camera, i: usize, time_s: f64) -> Option<[
     let to_cam = rot.transpose();
     let near = 1e-3;
     let (mut lo, mut hi) = (Vec2::INFINITY, Vec2::NEG_INFINITY);
-    let mut add = |p_cam: Vec3| {
-        if let Some(q) = camera.project_at(c + rot * p_cam, time_s) {
+    let mut add = |q: Option<Vec2>| {
+        if let Some(q) = q {
             lo = lo.min(q);
             hi = hi.max(q);
         }
     };
+    let at_frame_time = |p_cam: Vec3| camera.project_at(c + rot * p_cam, time_s);
     for t in inst.triangles.clone() {
-        let p = scene
-            .geometry
-            .triangle_positions(t as usize)
-            .map(|p| to_cam * (m.point(p) - c));
+        let local = scene.geometry.triangle_positions(t as usize);
+        let p = local.map(|p| to_cam * (m.point(p) - c));
         for j in 0..3 {
             let (a, b) = (p[j], p[(j + 1) % 3]);
             if a.z >= near {
-                add(a);
+                if camera.truth_per_row {
+                    // The vertex where the rolling image shows it (in front of the camera then
+                    // too: `project_at` gives `None` behind it).
+                    add(project_local(scene, camera, i, local[j], time_s).0);
+                } else {
+                    add(at_frame_time(a));
+                }
             }
             if (a.z - near) * (b.z - near) < 0.0 {
-                add(a + (b - a) * ((near - a.z) / (b.z - a.z)));
+                add(at_frame_time(a + (b - a) * ((near - a.z) / (b.z - a.z))));
             }
         }
     }
-    (lo.x <= hi.x).then_some([lo.x - 0.5, lo.y - 0.5, hi.x + 0.5, hi.y + 0.5])
+    (lo.x <= hi.x).then_some([lo.x, lo.y, hi.x, hi.y])
 }
 
 /// The labels of every object in `truth` (the truth pass of `camera` at `truth.time_s`), with
@@ -229,8 +290,8 @@ pub fn frame_labels(
         let e = &mut ext[i];
         *e = (e.0.min(x), e.1.min(y), e.2.max(x), e.3.max(y));
     }
-    let (c, rot) = camera.pose_at(t);
     let in_view = |q: Vec2| camera.in_image(q);
+    let per_row = camera.truth_per_row;
     (0..n)
         .map(|i| {
             let inst = &scene.instances[i];
@@ -238,8 +299,9 @@ pub fn frame_labels(
             let keypoints = features.keypoints[i]
                 .iter()
                 .map(|&local| {
-                    let p = m.point(local);
-                    let pixel = camera.project_at(p, t);
+                    // At the frame time, or at the time of the row the point lands on.
+                    let (pixel, p, tp) = project_local(scene, camera, i, local, t);
+                    let (c, rot) = camera.pose_at(tp);
                     let depth_z = rot.z_axis.dot(p - c);
                     let in_view = pixel.is_some_and(in_view);
                     Keypoint {
@@ -247,21 +309,37 @@ pub fn frame_labels(
                         pixel: pixel.map(|q| q.to_array()),
                         depth_z,
                         in_view,
-                        visible: in_view && point_visible(world, camera, p, t),
+                        visible: in_view && point_visible(world, camera, p, tp),
                     }
                 })
                 .collect();
             let lines = features.edges[i]
                 .iter()
                 .flat_map(|e| {
-                    visible_segments(
-                        [m.point(e[0]), m.point(e[1])],
-                        |p| camera.project_at(p, t),
-                        |p| point_visible(world, camera, p, t),
-                        w,
-                        h,
-                        1.0,
-                    )
+                    if per_row {
+                        // Sampled along the edge in the instance's own space, each sample
+                        // projected and ray-tested at the time of its row.
+                        visible_segments(
+                            *e,
+                            |l| project_local(scene, camera, i, l, t).0,
+                            |l| {
+                                let (_, p, tp) = project_local(scene, camera, i, l, t);
+                                point_visible(world, camera, p, tp)
+                            },
+                            w,
+                            h,
+                            1.0,
+                        )
+                    } else {
+                        visible_segments(
+                            [m.point(e[0]), m.point(e[1])],
+                            |p| camera.project_at(p, t),
+                            |p| point_visible(world, camera, p, t),
+                            w,
+                            h,
+                            1.0,
+                        )
+                    }
                 })
                 .map(|[a, b]| [a.to_array(), b.to_array()])
                 .collect();
@@ -303,8 +381,8 @@ pub fn frame_labels(
                 truncated,
                 keypoints,
                 lines,
-                homography_to_next: homography(scene, features, camera, i, t, time_next_s),
-                homography_to_prev: homography(scene, features, camera, i, t, time_prev_s),
+                homography_to_next: homography(scene, features, camera, i, t, time_next_s).filter(|_| !per_row),
+                homography_to_prev: homography(scene, features, camera, i, t, time_prev_s).filter(|_| !per_row),
             }
         })
         .collect()
