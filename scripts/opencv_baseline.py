@@ -422,7 +422,7 @@ def parse_args(argv):
     ap.add_argument("--lines-low", type=float, default=50.0, help="lines: Canny low threshold (default 50)")
     ap.add_argument("--lines-high", type=float, default=100.0, help="lines: Canny high threshold (default 100)")
     ap.add_argument("--hough-votes", type=int, default=30,
-                    help="lines: HoughLines votes at 320 x 240, scaled with the diagonal (default 30, as camsim eval lines)")
+                    help="lines: HoughLines votes at 320 x 240, scaled with the diagonal (default 30)")
     args = ap.parse_args(argv)
     explicit = args.tasks is not None
     tasks = [t.strip() for t in (args.tasks or ",".join(TASKS)).split(",") if t.strip()]

@@ -6,6 +6,12 @@
 //! that 1 is a gradient of 0.5 grey levels per pixel. Thresholding the map at `t` therefore
 //! gives Canny at `high = 0.5 t`, and the sweep is over Canny's own operating points, the way
 //! `scripts/opencv_baseline.py` builds OpenCV's map.
+//!
+//! A predicted `edges.png` is swept over its own levels ([`level_thresholds`]): with at most
+//! [`THRESHOLDS`] distinct non-zero levels over the dataset each level is a threshold (a binary
+//! map, 0/1 or 0/255, is one operating point), with more the thresholds are `k / 100` of the
+//! largest level. Thresholds at `k / 100` of full scale would score a 0/1 map, or a 16-bit map
+//! below level 655, as empty.
 
 use std::path::Path;
 
@@ -18,7 +24,11 @@ use super::report::{Headline, TaskReport, fmt3};
 use super::{EvalOptions, overlay_file, progress, source};
 use crate::error::{Error, Result};
 use crate::metrics::edge_summary::aggregate_edges;
-use crate::metrics::edges::{CauseMask, EdgeBenchmarkOptions, correspond_pixels, evaluate_soft_edges, max_dist_px};
+use crate::metrics::edges::{
+    CauseMask, EdgeBenchmarkOptions, correspond_pixels, evaluate_soft_edges, evaluate_soft_edges_at, level_thresholds,
+    max_dist_px,
+};
+use crate::metrics::thin::thin_mask;
 use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay};
 use crate::report::plot::{Scale, Series, plot_png};
 use crate::vision::canny::{CannyOptions, canny_soft, hysteresis};
@@ -68,6 +78,39 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
     let mut kept = Vec::new();
     let mut notes = Vec::new();
     let mut missing = 0;
+    // Predictions: a first pass over the maps collects their levels, which set the sweep.
+    let sweep = match &options.predictions {
+        None => None,
+        Some(pred) => {
+            let mut levels = std::collections::BTreeSet::new();
+            for frame in &dataset.frames {
+                let path = pred.join(&frame.key).join("edges.png");
+                if let Some(m) = read_edge_png_any_size(&path)? {
+                    levels.extend(
+                        m.data
+                            .iter()
+                            .filter(|v| v.is_finite() && **v > 0.0)
+                            .map(|v| v.to_bits()),
+                    );
+                }
+            }
+            let levels: Vec<f32> = levels.into_iter().map(f32::from_bits).collect();
+            let thresholds = level_thresholds(&levels, THRESHOLDS);
+            match (levels.len(), thresholds.first()) {
+                (_, None) => notes.push("every edges.png is empty (no non-zero pixel): nothing is predicted".into()),
+                (n, Some(_)) if n <= THRESHOLDS => notes.push(format!(
+                    "edges.png: {n} distinct non-zero level(s) over the dataset, each one a threshold"
+                )),
+                (n, Some(_)) => notes.push(format!(
+                    "edges.png: {n} distinct non-zero levels over the dataset; thresholds k/{} of the largest, {}",
+                    THRESHOLDS + 1,
+                    fmt3(levels[n - 1] as f64)
+                )),
+            }
+            // An all-empty dataset still gets one curve point (nothing predicted).
+            Some(if thresholds.is_empty() { vec![1.0] } else { thresholds })
+        }
+    };
     for frame in &dataset.frames {
         let data = FrameData::load(frame)?;
         let map = match &options.predictions {
@@ -102,8 +145,11 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
                 mask: &b.albedo,
             },
         ];
-        let eval = evaluate_soft_edges(&map.data, &b.any, &causes, data.width, data.height, &bench)
-            .map_err(|e| Error::Runtime(format!("{}: {e}", frame.key)))?;
+        let eval = match &sweep {
+            None => evaluate_soft_edges(&map.data, &b.any, &causes, data.width, data.height, &bench),
+            Some(t) => evaluate_soft_edges_at(&map.data, &b.any, &causes, data.width, data.height, &bench, t),
+        }
+        .map_err(|e| Error::Runtime(format!("{}: {e}", frame.key)))?;
         per_image.push(eval);
         if kept.len() < options.overlays {
             kept.push((frame.key.clone(), data, map));
@@ -146,20 +192,18 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
         )?;
         files.push("pr_curve.png".to_string());
     }
-    // Overlays at the ODS threshold: matched prediction green, unmatched yellow, missed truth red.
+    // Overlays at the ODS threshold: matched prediction green, unmatched yellow, missed truth red
+    // (both thinned, as scored).
     for (key, data, map) in &kept {
         let t = summary.ods.threshold as f32;
-        let predicted: Vec<bool> = map.data.iter().map(|&v| v > 0.0 && v >= t).collect();
+        let mut predicted: Vec<bool> = map.data.iter().map(|&v| v > 0.0 && v >= t).collect();
+        let mut truth = data.boundary.any.clone();
+        thin_mask(&mut predicted, data.width, data.height);
+        thin_mask(&mut truth, data.width, data.height);
         let radius = max_dist_px(data.width, data.height, bench.max_dist_frac);
-        if let Some(c) = correspond_pixels(&predicted, &data.boundary.any, data.width, data.height, radius) {
+        if let Some(c) = correspond_pixels(&predicted, &truth, data.width, data.height, radius) {
             let mut o = Overlay::from_rgb(data.width, data.height, &data.rgb);
-            let missed: Vec<bool> = data
-                .boundary
-                .any
-                .iter()
-                .zip(&c.truth_matched)
-                .map(|(t, m)| *t && !m)
-                .collect();
+            let missed: Vec<bool> = truth.iter().zip(&c.truth_matched).map(|(t, m)| *t && !m).collect();
             let false_alarm: Vec<bool> = predicted.iter().zip(&c.pred_matched).map(|(p, m)| *p && !m).collect();
             o.mask(&missed, MISS);
             o.mask(&false_alarm, FALSE_ALARM);
@@ -192,6 +236,8 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
         "ois": {"precision": summary.ois.precision, "recall": summary.ois.recall, "f": summary.ois.f},
         "ap": summary.ap,
         "max_dist_frac": bench.max_dist_frac,
+        "thresholds": summary.curve.iter().map(|p| p.threshold).collect::<Vec<_>>(),
+        "threshold_rule": if sweep.is_some() { "levels of edges.png (each level, or k/100 of the largest when more than 99)" } else { "k/100 of the map's full scale" },
         "curve": summary.curve.iter().map(|p| json!({"threshold": p.threshold, "precision": p.precision, "recall": p.recall, "f": p.f})).collect::<Vec<_>>(),
         "causes": summary.causes.iter().map(|c| json!({"name": c.name, "truth_pixels": c.truth_pixels, "recall_at_ods": c.recall_at_ods})).collect::<Vec<_>>(),
         "truth_pixels": truth_pixels,
@@ -212,4 +258,13 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
         files,
         notes,
     })
+}
+
+/// Reads an `edges.png` whatever its size (the first pass only collects levels; the scoring
+/// pass checks the size against the frame's).
+fn read_edge_png_any_size(path: &Path) -> Result<Option<GrayImage>> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    GrayImage::load(path).map(Some)
 }

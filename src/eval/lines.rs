@@ -4,10 +4,14 @@
 //! (the meshes' feature edges, clipped by occlusion) that are at least 20 px long, collinear
 //! segments merged into one line. A predicted line `x cos(theta) + y sin(theta) = rho` matches
 //! a truth line one-to-one with `|dtheta| <= 1 deg` and `|drho| <= 2 px`: precision, recall,
-//! F and the mean errors of the matches. camsim's detector is its Canny edges voting in its
-//! Hough transform (1 px, 1 deg bins, each peak refined by a total-least-squares fit to the edge points that
-//! voted for it), with the vote threshold scaled with the image diagonal
-//! (30 votes at 320 x 240: the shortest scored segments are 20 px), as `scripts/opencv_baseline.py` does for OpenCV's.
+//! F and the mean errors of the matches. camsim's detector ([`LineDetectorOptions`]) is its
+//! Canny edges (sigma 1.5 px, hysteresis 0.01 / 0.02 grey levels per pixel) voting in its Hough
+//! transform (1 px, 1 deg bins, non-maximum suppression over 9 x 9 cells), each peak's support
+//! limited to its heaviest run of edge points with no gap over 3 px (as OpenCV's
+//! `HoughLinesP` `maxLineGap`) and refined by a total-least-squares fit to that run, with the
+//! vote threshold scaled with the image diagonal (40 votes at 320 x 240). The defaults were
+//! chosen on four generated training datasets and checked on four held-out ones
+//! (`bench/tune_lines.rs`, `docs/evaluation.md`).
 
 use std::path::Path;
 
@@ -22,24 +26,71 @@ use crate::metrics::lines::{LineMatchOptions, PolarLine, evaluate_lines};
 use crate::metrics::pr::PrCounts;
 use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay, TRUTH};
 use crate::vision::canny::{CannyOptions, canny};
+use crate::vision::gray::GrayImage;
 use crate::vision::hough::{HoughOptions, PeakRefinement, hough_lines};
 
 /// Truth segments shorter than this are left out, pixels.
 pub const MIN_SEGMENT_PX: f64 = 20.0;
 
-/// Hough vote threshold at 320 x 240, scaled with the image diagonal.
-pub const VOTES_AT_320X240: f32 = 30.0;
+/// Hough vote threshold at 320 x 240, scaled with the image diagonal (the default of
+/// [`LineDetectorOptions::votes_at_320x240`]).
+pub const VOTES_AT_320X240: f32 = 40.0;
 
-/// camsim's lines of a frame.
+/// camsim's line detector as `camsim eval lines` runs it: Canny, then the Hough transform with
+/// the vote threshold scaled with the image diagonal. The defaults were chosen on a training
+/// set of generated datasets and checked on held-out ones (`bench/tune_lines.rs`,
+/// `docs/evaluation.md`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LineDetectorOptions {
+    /// Canny's options (sigma in px, thresholds in grey levels per pixel).
+    pub canny: CannyOptions,
+    /// Hough vote threshold at a 320 x 240 image (diagonal 400 px), scaled with the diagonal:
+    /// `votes_at_320x240 * hypot(W, H) / 400` edge pixels.
+    pub votes_at_320x240: f32,
+    /// The Hough transform's other options (`vote_threshold` is set from the above).
+    pub hough: HoughOptions,
+}
+
+impl Default for LineDetectorOptions {
+    fn default() -> Self {
+        Self {
+            canny: CannyOptions {
+                sigma_px: 1.5,
+                low_threshold: 0.01,
+                high_threshold: 0.02,
+                ..Default::default()
+            },
+            votes_at_320x240: VOTES_AT_320X240,
+            hough: HoughOptions {
+                refinement: PeakRefinement::LeastSquares,
+                nms_radius_bins: 4,
+                max_gap_px: Some(3.0),
+                ..Default::default()
+            },
+        }
+    }
+}
+
+/// camsim's lines of a frame with the default [`LineDetectorOptions`].
 pub fn camsim_lines(data: &FrameData) -> Vec<PolarLine> {
-    let edges = canny(&data.gray, &CannyOptions::default());
-    let diagonal = (data.width as f32).hypot(data.height as f32);
-    let options = HoughOptions {
-        vote_threshold: VOTES_AT_320X240 * diagonal / 400.0,
-        refinement: PeakRefinement::LeastSquares,
-        ..Default::default()
+    detect_lines(&data.gray, &LineDetectorOptions::default())
+}
+
+/// Lines of a grey image (values in `[0, 1]`) with `options`.
+pub fn detect_lines(gray: &GrayImage, options: &LineDetectorOptions) -> Vec<PolarLine> {
+    let edges = canny(gray, &options.canny);
+    detect_lines_in_edges(&edges, options)
+}
+
+/// The Hough step of [`detect_lines`] on a Canny edge map already computed with
+/// `options.canny` (so a parameter search can reuse one edge map for many vote thresholds).
+pub fn detect_lines_in_edges(edges: &GrayImage, options: &LineDetectorOptions) -> Vec<PolarLine> {
+    let diagonal = (edges.width as f32).hypot(edges.height as f32);
+    let hough = HoughOptions {
+        vote_threshold: options.votes_at_320x240 * diagonal / 400.0,
+        ..options.hough.clone()
     };
-    hough_lines(&edges, &options)
+    hough_lines(edges, &hough)
         .into_iter()
         .map(|l| PolarLine {
             rho_px: l.rho_px as f64,

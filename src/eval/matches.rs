@@ -2,7 +2,8 @@
 //! frames and the plane homographies estimated from it.
 //!
 //! - **Matches**: a putative match `(a, b)` is correct when the truth motion field carries
-//!   `a` to within 3 px of `b` (through `flow_fwd`, visible points only). Matching precision
+//!   `a` to within 3 px of `b` (through `flow_fwd`, visible points only); a repeated match
+//!   (the same two points, within 0.01 px) counts once. Matching precision
 //!   (HPatches' mean matching accuracy at 3 px) and recall against the possible matches (the
 //!   frame-`a` keypoints whose truth position has a frame-`b` keypoint within 3 px).
 //! - **Homography**: for each planar object with a truth `homography_to_next`, the homography
@@ -45,15 +46,37 @@ struct PairMatches {
     matches: Vec<(usize, usize)>,
 }
 
-/// camsim's matches between two frames' SIFT features: nearest neighbours with the ratio test.
+/// The index of the point of `set` that `p` coincides with (within 0.01 px on both axes),
+/// appending `p` when there is none: matches are scored by position, so two features at one
+/// place (SIFT's extra orientations) are one keypoint, and a match between them counts once.
+fn keypoint_index(set: &mut Vec<(f32, f32)>, p: (f32, f32)) -> usize {
+    set.iter()
+        .position(|q| (q.0 - p.0).abs() < 0.01 && (q.1 - p.1).abs() < 0.01)
+        .unwrap_or_else(|| {
+            set.push(p);
+            set.len() - 1
+        })
+}
+
+/// camsim's matches between two frames' SIFT features: nearest neighbours with the ratio test,
+/// by position ([`keypoint_index`]), as predicted matches are read.
 fn camsim_matches(fa: &[SiftFeature], fb: &[SiftFeature]) -> PairMatches {
     let da: Vec<&[f32]> = fa.iter().map(|f| &f.descriptor[..]).collect();
     let db: Vec<&[f32]> = fb.iter().map(|f| &f.descriptor[..]).collect();
     let matches = match_descriptors(&da, &db, &MatchOptions::default());
+    let (mut keypoints_a, mut keypoints_b) = (Vec::new(), Vec::new());
+    let ia: Vec<usize> = fa
+        .iter()
+        .map(|f| keypoint_index(&mut keypoints_a, (f.keypoint.x, f.keypoint.y)))
+        .collect();
+    let ib: Vec<usize> = fb
+        .iter()
+        .map(|f| keypoint_index(&mut keypoints_b, (f.keypoint.x, f.keypoint.y)))
+        .collect();
     PairMatches {
-        keypoints_a: fa.iter().map(|f| (f.keypoint.x, f.keypoint.y)).collect(),
-        keypoints_b: fb.iter().map(|f| (f.keypoint.x, f.keypoint.y)).collect(),
-        matches: matches.iter().map(|m| (m.query, m.train)).collect(),
+        keypoints_a,
+        keypoints_b,
+        matches: matches.iter().map(|m| (ia[m.query], ib[m.train])).collect(),
     }
 }
 
@@ -77,23 +100,23 @@ fn predicted_matches(pred: &Path, key_a: &str, key_b: &str) -> Result<Option<Pai
     let ends_a: Vec<(f32, f32)> = rows.iter().map(|v| (v[0] as f32, v[1] as f32)).collect();
     let ends_b: Vec<(f32, f32)> = rows.iter().map(|v| (v[2] as f32, v[3] as f32)).collect();
     let (kp_a, kp_b) = (read_kp(key_a)?, read_kp(key_b)?);
+    // Keypoints at one place (within 0.01 px) are one keypoint, as in camsim_matches.
+    let dedup = |kp: Option<Vec<(f32, f32)>>| {
+        let mut set = Vec::new();
+        for p in kp.unwrap_or_default() {
+            keypoint_index(&mut set, p);
+        }
+        set
+    };
     let mut out = PairMatches {
-        keypoints_a: kp_a.unwrap_or_default(),
-        keypoints_b: kp_b.unwrap_or_default(),
+        keypoints_a: dedup(kp_a),
+        keypoints_b: dedup(kp_b),
         matches: Vec::new(),
     };
     // Each match endpoint is the keypoint it coincides with (within 0.01 px), else appended.
-    let index = |set: &mut Vec<(f32, f32)>, p: (f32, f32)| {
-        set.iter()
-            .position(|q| (q.0 - p.0).abs() < 0.01 && (q.1 - p.1).abs() < 0.01)
-            .unwrap_or_else(|| {
-                set.push(p);
-                set.len() - 1
-            })
-    };
     for (pa, pb) in ends_a.into_iter().zip(ends_b) {
-        let ia = index(&mut out.keypoints_a, pa);
-        let ib = index(&mut out.keypoints_b, pb);
+        let ia = keypoint_index(&mut out.keypoints_a, pa);
+        let ib = keypoint_index(&mut out.keypoints_b, pb);
         out.matches.push((ia, ib));
     }
     Ok(Some(out))
@@ -145,6 +168,7 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
                 &eval_options,
             );
             total.matches += s.matches;
+            total.duplicates += s.duplicates;
             total.correct += s.correct;
             total.possible += s.possible;
             total.recalled += s.recalled;
@@ -277,6 +301,12 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
             "{missing} pair(s) had no prediction file: scored as no matches / failed estimates"
         ));
     }
+    if total.duplicates > 0 {
+        notes.push(format!(
+            "{} repeated match(es) (the same pair of points again) counted once",
+            total.duplicates
+        ));
+    }
     let mut table = Vec::new();
     let headline;
     let metrics;
@@ -392,7 +422,7 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, homogr
             count: total.matches,
         };
         metrics = json!({"eps_px": eval_options.eps_px, "precision": precision, "recall": recall,
-                         "matches": total.matches, "correct": total.correct, "possible": total.possible, "recalled": total.recalled});
+                         "matches": total.matches, "duplicates": total.duplicates, "correct": total.correct, "possible": total.possible, "recalled": total.recalled});
     }
     Ok(TaskReport {
         task: String::new(),

@@ -12,6 +12,18 @@
 //! counts (see there), preferring nearer pairs. Images are not padded: pixels only match inside
 //! the image, and thinning treats outside pixels as background.
 //!
+//! **The truth is thinned too** (when thinning is on). BSDS's human boundaries are thin by
+//! construction; camsim's `boundary.any` is a 4-connected staircase, and thinning would remove
+//! its corner pixels from any prediction (about 20 % of a typical frame's truth), which could
+//! then never be recalled: the truth fed back as a prediction scored F 0.889. With both thinned
+//! by the same (idempotent) thinning, a prediction equal to the truth scores F = 1, and every
+//! removed truth pixel is an 8-neighbour of a kept one.
+//!
+//! **Thresholds.** [`evaluate_soft_edges`] uses `k / (n + 1)` of the map's scale (BSDS);
+//! [`evaluate_soft_edges_at`] takes the thresholds, e.g. the levels of a quantised map from
+//! [`level_thresholds`], so that a map with few or small levels (0/1 in an 8-bit PNG, a 16-bit
+//! map below 1 % of full scale) is swept over its own operating points instead of scoring 0.
+//!
 //! Dataset scores (ODS, OIS, AP, per-cause recall) are in [`super::edge_summary`].
 
 use super::edge_summary::{OperatingPoint, curve_of, max_f_interpolated};
@@ -33,7 +45,8 @@ pub struct EdgeBenchmarkOptions {
     /// thresholds are fractions of the image's maximum. BSDS uses the map as given (a PNG / 255),
     /// which is `false` for a map already in `[0, 1]`.
     pub normalise_by_max: bool,
-    /// Thin each thresholded map before matching (default true, BSDS's `thinpb`).
+    /// Thin each thresholded map, and the truth, before matching (default true, BSDS's
+    /// `thinpb`; see the module docs for why the truth is thinned too).
     pub thin: bool,
 }
 
@@ -167,6 +180,52 @@ pub fn evaluate_soft_edges(
     })
 }
 
+/// Like [`evaluate_soft_edges`] at the given absolute `thresholds` (increasing, in the map's
+/// units; `options.thresholds` and `normalise_by_max` are not used): a pixel is predicted at
+/// `t` when `value >= t` and `value > 0`. Errors when a map's length is not `width * height`
+/// or `thresholds` is empty, not finite or not increasing.
+pub fn evaluate_soft_edges_at(
+    map: &[f32],
+    truth: &[bool],
+    causes: &[CauseMask<'_>],
+    width: usize,
+    height: usize,
+    options: &EdgeBenchmarkOptions,
+    thresholds: &[f64],
+) -> Result<EdgeImageEval, String> {
+    let n = check_sizes(map.len(), truth, causes, width, height)?;
+    if thresholds.is_empty() || !thresholds.iter().all(|t| t.is_finite()) || thresholds.windows(2).any(|w| w[0] >= w[1])
+    {
+        return Err(format!("thresholds must be finite and increasing, got {thresholds:?}"));
+    }
+    evaluate_with(n, truth, causes, width, height, options, thresholds, |t, i| {
+        let v = map[i];
+        v.is_finite() && v > 0.0 && v as f64 >= t
+    })
+}
+
+/// The thresholds that sweep a quantised map over its own levels. `levels` are the distinct
+/// positive finite values of the map (over every image of a dataset, any order, duplicates
+/// allowed). With at most `n` distinct levels, each level is a threshold (every operating
+/// point the map has, a binary map giving one); with more, the `n` thresholds
+/// `k / (n + 1) x` the largest level, `k = 1..=n` (BSDS's `k / 100` of full scale for a map
+/// that reaches full scale). Empty when there is no positive level.
+pub fn level_thresholds(levels: &[f32], n: usize) -> Vec<f64> {
+    let mut l: Vec<f64> = levels
+        .iter()
+        .filter(|v| v.is_finite() && **v > 0.0)
+        .map(|&v| v as f64)
+        .collect();
+    l.sort_by(f64::total_cmp);
+    l.dedup();
+    let n = n.max(1);
+    match l.last() {
+        None => Vec::new(),
+        Some(_) if l.len() <= n => l,
+        Some(&max) => (1..=n).map(|k| k as f64 / (n + 1) as f64 * max).collect(),
+    }
+}
+
 /// Evaluates a binary boundary map (true = boundary) against a binary truth map: one curve
 /// point at threshold 0.5. Errors when a map's length is not `width * height`.
 pub fn evaluate_binary_edges(
@@ -224,6 +283,15 @@ fn evaluate_with(
     if !(radius >= 0.0 && radius.is_finite()) {
         return Err(format!("matching radius {radius} px is not valid"));
     }
+    let thinned_truth;
+    let truth = if options.thin {
+        let mut t = truth.to_vec();
+        thin_mask(&mut t, width, height);
+        thinned_truth = t;
+        &thinned_truth[..]
+    } else {
+        truth
+    };
     let tr = TruthIndex::new(truth);
     let offsets = disc_offsets(radius);
     let cause_total: Vec<usize> = causes
@@ -379,105 +447,5 @@ fn scan_disc(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn mask(w: usize, h: usize, px: &[(usize, usize)]) -> Vec<bool> {
-        let mut m = vec![false; w * h];
-        for &(x, y) in px {
-            m[y * w + x] = true;
-        }
-        m
-    }
-
-    #[test]
-    fn shifted_line_matches_within_radius_only() {
-        let (w, h) = (40, 50);
-        let truth: Vec<_> = (5..46).map(|y| (10, y)).collect();
-        let t = mask(w, h, &truth);
-        // Shifted by 1 px (< 2 px radius): all 41 pixels match.
-        let p1 = mask(w, h, &truth.iter().map(|&(x, y)| (x + 1, y)).collect::<Vec<_>>());
-        let c = correspond_pixels(&p1, &t, w, h, 2.0).unwrap();
-        assert_eq!(
-            c.counts,
-            PrCounts {
-                matched_pred: 41,
-                pred: 41,
-                matched_truth: 41,
-                truth: 41
-            }
-        );
-        assert!(c.truth_matched.iter().zip(&t).all(|(m, t)| m == t));
-        // Shifted by 3 px (> 2 px): nothing matches.
-        let p3 = mask(w, h, &truth.iter().map(|&(x, y)| (x + 3, y)).collect::<Vec<_>>());
-        let c = correspond_pixels(&p3, &t, w, h, 2.0).unwrap();
-        assert_eq!((c.counts.matched_pred, c.counts.pred), (0, 41));
-        // Exactly at the radius (2 px) counts: BSDS's test is distance <= radius.
-        let p2 = mask(w, h, &truth.iter().map(|&(x, y)| (x + 2, y)).collect::<Vec<_>>());
-        assert_eq!(correspond_pixels(&p2, &t, w, h, 2.0).unwrap().counts.matched_pred, 41);
-    }
-
-    #[test]
-    fn one_to_one_and_maximum_cardinality() {
-        let (w, h) = (60, 30);
-        // Two predictions next to one truth pixel: one match, P = 1/2, R = 1.
-        let t = mask(w, h, &[(10, 10)]);
-        let p = mask(w, h, &[(10, 10), (11, 10)]);
-        let c = correspond_pixels(&p, &t, w, h, 1.5).unwrap();
-        assert_eq!(
-            c.counts,
-            PrCounts {
-                matched_pred: 1,
-                pred: 2,
-                matched_truth: 1,
-                truth: 1
-            }
-        );
-        assert!(
-            c.pred_matched[10 * w + 10],
-            "the nearer (coincident) prediction is chosen"
-        );
-        // Truth row y = 10, x = 5..=44; prediction shifted by (+1, +1). Nearest-first greedy
-        // matches 39 straight-down pairs and strands truth (5,10) and pred (45,11); the maximum
-        // matching pairs every pred (x+1, 11) with truth (x, 10) (distance sqrt 2 <= 1.5) via a
-        // 79-vertex augmenting path: all 40 must match.
-        let truth: Vec<_> = (5..45).map(|x| (x, 10)).collect();
-        let t = mask(w, h, &truth);
-        let p = mask(w, h, &truth.iter().map(|&(x, y)| (x + 1, y + 1)).collect::<Vec<_>>());
-        let c = correspond_pixels(&p, &t, w, h, 1.5).unwrap();
-        assert_eq!(c.counts.matched_pred, 40);
-        // Bad sizes and radii are errors, not panics.
-        assert!(correspond_pixels(&p, &t[1..], w, h, 1.5).is_none());
-        assert!(correspond_pixels(&p, &t, w, h, f64::NAN).is_none());
-    }
-    #[test]
-    fn thinning_makes_a_thick_soft_ridge_precise() {
-        // A Gaussian ridge (sigma 1.5 px) centred on column 20, full height; truth is column 20.
-        // At threshold 0.1 of the max the band is 7 px wide (|dx| <= 3, exp(-9/4.5) = 0.135),
-        // so without thinning one-to-one matching gives P = 40/280 = 1/7; thinning leaves a
-        // single column, so P = 1. Thinning a band of width 7 also erodes each end of the
-        // resulting line by about (7 - 1) / 2 = 3 px (as MATLAB's `thin` does on a rectangle),
-        // so R is about 34/40 = 0.85; 0.8 allows one more pixel per end.
-        let (w, h) = (40, 40);
-        let map: Vec<f32> = (0..w * h)
-            .map(|i| {
-                let dx = (i % w) as f32 - 20.0;
-                (-dx * dx / (2.0 * 1.5 * 1.5)).exp()
-            })
-            .collect();
-        let truth = mask(w, h, &(0..h).map(|y| (20, y)).collect::<Vec<_>>());
-        let base = EdgeBenchmarkOptions {
-            max_dist_frac: 2.0 / (w as f64 * 2f64.sqrt()),
-            ..Default::default()
-        };
-        let thin = evaluate_soft_edges(&map, &truth, &[], w, h, &base).unwrap();
-        let thick =
-            evaluate_soft_edges(&map, &truth, &[], w, h, &EdgeBenchmarkOptions { thin: false, ..base }).unwrap();
-        let k = 9; // threshold 0.10
-        assert!((thin.thresholds[k] - 0.10).abs() < 1e-12);
-        assert_eq!(thick.counts[k].pred, 7 * 40);
-        assert!(thick.counts[k].precision() < 0.2);
-        assert!(thin.counts[k].precision() > 0.99, "{:?}", thin.counts[k]);
-        assert!(thin.counts[k].recall() > 0.8, "{:?}", thin.counts[k]);
-    }
-}
+#[path = "edges_tests.rs"]
+mod tests;

@@ -116,8 +116,10 @@ impl Default for MatchEvalOptions {
 /// Precision and recall of putative matches.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MatchScore {
-    /// Putative matches given.
+    /// Distinct putative matches given (a repeated index pair counts once).
     pub matches: usize,
+    /// Repeated index pairs left out of `matches` (a duplicated row of `matches.csv`).
+    pub duplicates: usize,
     /// Matches whose B point lies within `eps_px` of the true image of the A point.
     pub correct: usize,
     /// A keypoints with a true mapping that have at least one B keypoint within `eps_px` of
@@ -135,7 +137,9 @@ pub struct MatchScore {
 /// mapping `a_to_b` (`None` where the A point is not visible in B). Precision =
 /// correct / matches; recall = distinct A keypoints correctly matched / A keypoints that have
 /// a B keypoint within `eps_px` of their true image. A match with an out-of-range index or an
-/// A point without a true mapping counts as incorrect.
+/// A point without a true mapping counts as incorrect. Repeated index pairs count once in both
+/// (so duplicating correct matches cannot raise precision); `duplicates` says how many were
+/// left out.
 pub fn match_precision_recall(
     keypoints_a: &[(f32, f32)],
     keypoints_b: &[(f32, f32)],
@@ -151,9 +155,12 @@ pub fn match_precision_recall(
     let close = |q: (f32, f32), b: (f32, f32)| {
         ((q.0 as f64 - b.0 as f64).powi(2) + (q.1 as f64 - b.1 as f64).powi(2)).sqrt() <= eps
     };
+    let mut distinct: Vec<(usize, usize)> = matches.to_vec();
+    distinct.sort_unstable();
+    distinct.dedup();
     let mut correct = 0;
     let mut hit = vec![false; keypoints_a.len()];
-    for &(ia, ib) in matches {
+    for &(ia, ib) in &distinct {
         if let (Some(Some(q)), Some(&b)) = (mapped.get(ia), keypoints_b.get(ib))
             && close(*q, b)
         {
@@ -169,11 +176,12 @@ pub fn match_precision_recall(
     let possible = has.iter().filter(|&&v| v).count();
     let recalled = hit.iter().filter(|&&v| v).count();
     MatchScore {
-        matches: matches.len(),
+        matches: distinct.len(),
+        duplicates: matches.len() - distinct.len(),
         correct,
         possible,
         recalled,
-        precision: super::pr::ratio(correct, matches.len()),
+        precision: super::pr::ratio(correct, distinct.len()),
         recall: super::pr::ratio(recalled, possible),
     }
 }
@@ -302,6 +310,22 @@ mod tests {
         let s = match_precision_recall(&ka, &kb, &m, map, &MatchEvalOptions::default());
         assert_eq!((s.matches, s.correct, s.possible, s.recalled), (6, 2, 2, 2));
         assert!((s.precision - 2.0 / 6.0).abs() < 1e-12 && (s.recall - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn duplicated_correct_matches_do_not_raise_precision() {
+        // The case: 1 correct and 1 wrong match (P = 0.50); the correct row repeated 8
+        // more times gave P = 9/10 = 0.90. Repeated pairs count once: P stays 1/2, R 1/1.
+        let ka = [(0.0, 0.0), (20.0, 0.0)];
+        let kb = [(10.0, 0.0), (60.0, 0.0)];
+        let map = |p: (f32, f32)| Some((p.0 + 10.0, p.1));
+        let mut m = vec![(0, 0), (1, 1)];
+        let once = match_precision_recall(&ka, &kb, &m, map, &MatchEvalOptions::default());
+        m.extend(std::iter::repeat_n((0, 0), 8));
+        let s = match_precision_recall(&ka, &kb, &m, map, &MatchEvalOptions::default());
+        assert_eq!((s.matches, s.correct, s.duplicates), (2, 1, 8));
+        assert_eq!((s.precision, s.recall), (once.precision, once.recall));
+        assert_eq!(s.precision, 0.5);
     }
 
     #[test]

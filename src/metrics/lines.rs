@@ -7,7 +7,8 @@
 //! pair to the canonical range and comparisons align the two lines first, so `theta` near `pi`
 //! and near 0 compare correctly. Truth segments that share a supporting line within the merge
 //! tolerances are merged into one truth line (collinear pieces of one edge, e.g. split by an
-//! occluder), fitted by total least squares to the union of the segments. Matching is one to
+//! occluder), fitted by total least squares to the union of the segments, and only while that
+//! fit stays within the tolerances of every merged segment ([`merge_truth_segments`]). Matching is one to
 //! one with `|dtheta| <= max_dtheta_deg` and `|drho| <= max_drho_px`: candidates are taken
 //! greedily in increasing normalised distance `sqrt((dtheta/tol_theta)^2 + (drho/tol_rho)^2)`,
 //! then augmented to maximum cardinality ([`super::matching::match_candidates`]). No image
@@ -151,46 +152,69 @@ pub struct LineScore {
     pub truth_lines: Vec<TruthLine>,
 }
 
-/// Merges truth segments `[x1, y1, x2, y2]` whose supporting lines are within
-/// `merge_dtheta_deg` and `merge_drho_px` of each other (transitively: a chain of close lines
-/// becomes one) and fits one line to each group. Zero-length or non-finite segments are
-/// dropped. Groups are ordered by their smallest segment index. `O(n^2)` pairs.
+/// Merges truth segments `[x1, y1, x2, y2]` that lie on one line and fits one line to each
+/// group, so that **every segment's supporting line is within `merge_dtheta_deg` and
+/// `merge_drho_px` of its group's fitted line** (with the default tolerances, the matching
+/// ones, each segment given back as a detection matches its truth line).
+///
+/// Segments are taken longest first (ties by index); each joins the nearest existing group
+/// (normalised distance as in matching) whose refitted line stays within the tolerances of all
+/// its segments, the new one included, or starts a group. A chain of segments each close to
+/// the next but drifting overall (an arc drawn as a polyline, edges that converge slowly) is
+/// therefore split rather than fitted by one line that matches none of its pieces, which is
+/// what merging every close pair transitively did. Zero-length or non-finite segments are
+/// dropped. Groups are ordered by their smallest segment index, their segments ascending.
+/// `O(n x groups x group size)`.
 pub fn merge_truth_segments(segments: &[[f64; 4]], options: &LineMatchOptions) -> Vec<TruthLine> {
     let lines: Vec<Option<PolarLine>> = segments.iter().map(|&s| segment_to_polar(s)).collect();
-    let mut parent: Vec<usize> = (0..segments.len()).collect();
-    fn root(p: &mut [usize], mut i: usize) -> usize {
-        while p[i] != i {
-            p[i] = p[p[i]];
-            i = p[i];
-        }
-        i
-    }
     let tol_t = options.merge_dtheta_deg.to_radians();
-    for i in 0..segments.len() {
-        let Some(a) = lines[i] else { continue };
-        for (j, b) in lines.iter().enumerate().skip(i + 1) {
-            let Some(b) = *b else { continue };
-            let (dt, dr) = polar_difference(a, b);
-            if dt <= tol_t && dr <= options.merge_drho_px {
-                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
-                parent[ri.max(rj)] = ri.min(rj);
-            }
+    let tol_r = options.merge_drho_px;
+    let within = |a: PolarLine, b: PolarLine| {
+        let (dt, dr) = polar_difference(a, b);
+        dt <= tol_t && dr <= tol_r
+    };
+    let distance = |a: PolarLine, b: PolarLine| {
+        let (dt, dr) = polar_difference(a, b);
+        let nt = if tol_t > 0.0 { dt / tol_t } else { 0.0 };
+        let nr = if tol_r > 0.0 { dr / tol_r } else { 0.0 };
+        nt.hypot(nr)
+    };
+    let length = |i: usize| {
+        let [x1, y1, x2, y2] = segments[i];
+        (x2 - x1).hypot(y2 - y1)
+    };
+    let mut order: Vec<usize> = (0..segments.len()).filter(|&i| lines[i].is_some()).collect();
+    order.sort_by(|&a, &b| length(b).total_cmp(&length(a)).then(a.cmp(&b)));
+    let mut groups: Vec<TruthLine> = Vec::new();
+    for i in order {
+        let Some(li) = lines[i] else { continue };
+        let mut candidates: Vec<(f64, usize)> = groups
+            .iter()
+            .enumerate()
+            .filter(|(_, g)| within(g.line, li))
+            .map(|(k, g)| (distance(g.line, li), k))
+            .collect();
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let joined = candidates.into_iter().find_map(|(_, k)| {
+            let mut idx = groups[k].segments.clone();
+            idx.push(i);
+            let refit = fit_segments(segments, idx);
+            refit
+                .segments
+                .iter()
+                .all(|&j| lines[j].is_some_and(|lj| within(refit.line, lj)))
+                .then_some((k, refit))
+        });
+        match joined {
+            Some((k, refit)) => groups[k] = refit,
+            None => groups.push(fit_segments(segments, vec![i])),
         }
     }
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    let mut group_of = vec![usize::MAX; segments.len()];
-    for (i, l) in lines.iter().enumerate() {
-        if l.is_none() {
-            continue;
-        }
-        let r = root(&mut parent, i);
-        if group_of[r] == usize::MAX {
-            group_of[r] = groups.len();
-            groups.push(Vec::new());
-        }
-        groups[group_of[r]].push(i);
+    for g in &mut groups {
+        g.segments.sort_unstable();
     }
-    groups.into_iter().map(|g| fit_segments(segments, g)).collect()
+    groups.sort_by_key(|g| g.segments[0]);
+    groups
 }
 
 /// Total-least-squares line of the union of segments `idx` (mass = length, uniform along each).
@@ -370,5 +394,57 @@ mod tests {
         assert!((m[0].line.theta_rad.to_degrees() - 90.0).abs() < 1.0);
         let e = evaluate_lines(&[], &[], &opts);
         assert_eq!((e.precision, e.recall, e.mean_dtheta_deg), (0.0, 0.0, 0.0));
+    }
+
+    /// Segments of length `len` tangent to the circle of radius `r` about the origin at normal
+    /// angles `start + k step` degrees: consecutive ones differ by `step` in theta and 0 in rho.
+    fn arc(r: f64, start: f64, step: f64, n: usize, len: f64) -> Vec<[f64; 4]> {
+        (0..n)
+            .map(|k| {
+                let t = (start + step * k as f64).to_radians();
+                let (nx, ny) = (t.cos(), t.sin());
+                let (cx, cy) = (r * nx, r * ny);
+                [
+                    cx + ny * len / 2.0,
+                    cy - nx * len / 2.0,
+                    cx - ny * len / 2.0,
+                    cy + nx * len / 2.0,
+                ]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn drifting_chains_are_split_so_the_truth_fed_back_is_all_recalled() {
+        // Six 150 px tangents of a 10 000 px circle 0.9 deg apart: every neighbouring pair is
+        // within 1 deg / 2 px, so merging close pairs transitively fitted one line to all six,
+        // 0.45 to 2.25 deg from them in angle and 3.6 px in rho (its centroid lies inside the
+        // circle): it matched none of them, and the segments given back as detections
+        // recalled 0 of 1 truth line.
+        let opts = LineMatchOptions::default();
+        let segs = arc(10_000.0, 40.0, 0.9, 6, 150.0);
+        let truth = merge_truth_segments(&segs, &opts);
+        let tol_t = opts.merge_dtheta_deg.to_radians();
+        for t in &truth {
+            for &i in &t.segments {
+                let (dt, dr) = polar_difference(t.line, segment_to_polar(segs[i]).unwrap());
+                assert!(
+                    dt <= tol_t && dr <= opts.merge_drho_px,
+                    "segment {i}: {dt} rad, {dr} px"
+                );
+            }
+        }
+        assert!(truth.len() >= 2, "{truth:?}");
+        let det: Vec<PolarLine> = segs.iter().map(|&s| segment_to_polar(s).unwrap()).collect();
+        let s = evaluate_lines(&det, &segs, &opts);
+        assert_eq!(s.counts.matched_truth, s.counts.truth);
+        assert_eq!(s.recall, 1.0);
+        // Collinear pieces still merge: three pieces of one line with 0.3 px jitter are one.
+        let pieces = [
+            [0.0, 10.0, 50.0, 10.3],
+            [80.0, 10.2, 200.0, 10.0],
+            [250.0, 10.1, 300.0, 10.4],
+        ];
+        assert_eq!(merge_truth_segments(&pieces, &opts).len(), 1);
     }
 }
