@@ -44,6 +44,7 @@ pub mod export;
 pub mod film;
 pub mod frame;
 pub mod image;
+pub mod input;
 pub mod integrator;
 pub mod light;
 pub mod material;

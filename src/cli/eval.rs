@@ -28,6 +28,9 @@ pub struct EvalArgs {
     /// At most this many overlay images (one per frame or pair, in order).
     #[arg(long, default_value_t = 4)]
     pub overlays: usize,
+    /// Worker threads (default: all cores). Scores are identical for any count.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -47,7 +50,17 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         overlays: args.overlays,
         quiet: args.quiet,
     };
-    let report = eval::run(args.task, &args.dataset, &out, &options)?;
+    let report = super::thread_pool(args.threads)?.install(|| eval::run(args.task, &args.dataset, &out, &options))?;
+    if let (Some(pred), Some(m)) = (&args.predictions, report.metrics.get("missing_predictions")) {
+        let file = m["file"].as_str().unwrap_or("");
+        let keys = m["keys"].as_array().map(Vec::as_slice).unwrap_or_default();
+        for k in keys.iter().filter_map(|k| k.as_str()) {
+            eprintln!(
+                "warning: {}: missing, scored as no prediction",
+                pred.join(k).join(file).display()
+            );
+        }
+    }
     let written = report.write(&out)?;
     for (k, v) in &report.table {
         println!("  {k}: {v}");

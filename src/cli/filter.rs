@@ -48,6 +48,9 @@ pub struct FilterArgs {
     /// Window radius, pixels (box and median).
     #[arg(long, default_value_t = 1)]
     pub radius_px: usize,
+    /// Worker threads (default: all cores). Output is identical for any count.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
 }
 
 /// Runs `camsim filter`.
@@ -66,7 +69,8 @@ pub fn run(args: &FilterArgs) -> Result<()> {
     }
     let image = GrayImage::load(&args.input)?;
     let border = Border::Reflect101;
-    let out = match args.op {
+    let pool = super::thread_pool(args.threads)?;
+    let out = pool.install(|| match args.op {
         FilterOp::Gaussian => filter::gaussian_blur(&image, args.sigma_px, border),
         FilterOp::Box => filter::box_filter(&image, args.radius_px, border),
         FilterOp::Median => crate::vision::median::median_filter(
@@ -82,7 +86,7 @@ pub fn run(args: &FilterArgs) -> Result<()> {
             let (gx, gy) = filter::sobel(&image, border);
             filter::magnitude_orientation(&gx, &gy).0
         }
-    };
+    });
     let mut exr = Image::new(out.width as u32, out.height as u32);
     exr.push_channel("Y", out.data);
     write_exr(&args.output, &exr)?;

@@ -3,7 +3,7 @@
 
 use crate::dataset::run::{GenerateOptions, generate};
 use crate::dataset::shard::{ShardSource, resolve};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -51,11 +51,7 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
         shard,
         progress: !args.quiet,
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0) as usize)
-        .build()
-        .map_err(|e| Error::Runtime(format!("cannot start worker threads: {e}")))?;
-    let r = pool.install(|| generate(&spec, &opts))?;
+    let r = super::thread_pool(args.threads)?.install(|| generate(&spec, &opts))?;
     let out = args.out.display();
     let which = if shard.count == 1 {
         String::new()

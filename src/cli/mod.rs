@@ -50,6 +50,15 @@ pub enum Command {
     Filter(filter::FilterArgs),
 }
 
+/// The worker pool of a command's `--threads` (`None`: all cores). The output of every
+/// command is identical for any count.
+pub(crate) fn thread_pool(threads: Option<u32>) -> crate::error::Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0) as usize)
+        .build()
+        .map_err(|e| crate::error::Error::Runtime(format!("cannot start worker threads: {e}")))
+}
+
 /// Runs the CLI on the process arguments; returns the exit code (0 ok, 1 runtime failure,
 /// 2 bad input or usage).
 pub fn main() -> i32 {

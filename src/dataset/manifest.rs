@@ -57,9 +57,11 @@ pub fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
-/// SHA-256 and size of the file at `path`, read in blocks (constant memory).
+/// SHA-256 and size of the file at `path`, read in blocks (constant memory). Only a regular
+/// file is read ([`crate::input::open_regular_file`]): a pipe, a device or a folder is a
+/// usage error, so hashing never blocks.
 pub fn hash_file(path: &Path) -> Result<FileEntry> {
-    let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut f = crate::input::open_regular_file(path, "dataset file")?;
     let mut h = Sha256::new();
     let mut buf = vec![0u8; 1 << 16];
     let mut size = 0u64;
@@ -140,9 +142,9 @@ pub fn to_json<T: Serialize>(value: &T, what: &Path) -> Result<Vec<u8>> {
     Ok(s.into_bytes())
 }
 
-/// Reads a JSON manifest.
+/// Reads a JSON manifest (a regular file of at most [`crate::input::TEXT_MAX_BYTES`]).
 pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::input::read_bytes(path, "camsim manifest", crate::input::TEXT_MAX_BYTES)?;
     serde_json::from_slice(&bytes)
         .map_err(|e| Error::Runtime(format!("{}: not a camsim manifest: {e}", path.display())))
 }
@@ -159,11 +161,25 @@ pub fn finish_sequence(dir: &Path, sequence: u32, frames: u32) -> Result<String>
     Ok(sha)
 }
 
-/// The SHA-256 a sequence's `DONE` marker records, if the marker exists.
+/// The SHA-256 a sequence's `DONE` marker records, if the marker exists (as a regular file
+/// of at most 4 KiB: the marker holds one line).
 pub fn done_sha(dir: &Path) -> Option<String> {
-    std::fs::read_to_string(dir.join(DONE))
+    crate::input::read_text(&dir.join(DONE), "DONE marker", 4096)
         .ok()
         .map(|s| s.trim().to_string())
+}
+
+/// True when the relative path `rel` (from a manifest, `/`-separated) stays inside the
+/// folder it is relative to: not empty, not absolute, only plain names (no `..`, `.`, root
+/// or drive prefix). A path that fails is never joined to a folder and read.
+pub fn is_inside(rel: &str) -> bool {
+    use std::path::Component;
+    !rel.is_empty()
+        && !rel.contains('\\')
+        && Path::new(rel).components().all(|c| matches!(c, Component::Normal(_)))
+        && rel
+            .split('/')
+            .all(|part| !part.is_empty() && part != "." && part != "..")
 }
 
 /// The top-level manifest of `out` for `sequences` done sequences (each `DONE`).

@@ -6,6 +6,7 @@ pub mod bundle;
 pub mod coco;
 pub mod draws;
 pub mod generate;
+pub mod lock;
 pub mod manifest;
 pub mod run;
 pub mod shard;

@@ -9,6 +9,7 @@
 use crate::accel::Bvh;
 use crate::dataset::bundle;
 use crate::dataset::generate::{sequence_dir_name, sequence_scene};
+use crate::dataset::lock::{RunLock, sequence_lock_path, shard_lock_path};
 use crate::dataset::manifest::{self, DATASET_COPY, DONE};
 use crate::dataset::shard::Shard;
 use crate::dataset::spec::DatasetSpec;
@@ -67,6 +68,12 @@ pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions) -> Result<GenerateRe
         )));
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let what = if opts.shard.count == 1 {
+        "the dataset".to_string()
+    } else {
+        format!("{} of the dataset", opts.shard.label())
+    };
+    let _shard_lock = RunLock::acquire(&shard_lock_path(out, opts.shard.index, opts.shard.count), &what)?;
     let mine: Vec<u32> = opts.shard.sequences(spec.sequences).collect();
     let started: Vec<String> = mine
         .iter()
@@ -124,8 +131,15 @@ pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions) -> Result<GenerateRe
     });
 
     for &i in &mine {
-        let dir = out.join(sequence_dir_name(i));
+        let name = sequence_dir_name(i);
+        let dir = out.join(&name);
+        let _lock = RunLock::acquire(&sequence_lock_path(out, &name), &name)?;
         if is_done(&dir) {
+            // A done sequence is never rewritten, but a temporary that a crashed or
+            // concurrent run left inside it is not part of it: remove it.
+            if opts.resume {
+                remove_temporaries(&dir)?;
+            }
             continue;
         }
         let (frames, warnings) = sequence(spec, i, &dir, &bar)?;
@@ -151,18 +165,16 @@ pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions) -> Result<GenerateRe
 /// `DIR/dataset.toml`: written once (atomically), and otherwise checked to be the same file.
 fn check_or_write_copy(spec: &DatasetSpec, out: &Path) -> Result<()> {
     let copy = out.join(DATASET_COPY);
-    match std::fs::read(&copy) {
-        Ok(bytes) if bytes == spec.text.as_bytes() => Ok(()),
-        Ok(_) => Err(Error::Usage(format!(
+    // Read as a user's file: a pipe or a device in its place is refused, not read.
+    match crate::input::read_bytes_optional(&copy, "dataset file copy", crate::input::TEXT_MAX_BYTES)? {
+        Some(bytes) if bytes == spec.text.as_bytes() => Ok(()),
+        Some(_) => Err(Error::Usage(format!(
             "{} differs from {}: the folder holds another dataset (or the dataset file was edited since); \
              use another --out, or generate with the file it was made from",
             copy.display(),
             spec.source.display()
         ))),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            crate::image::io::write_atomic(&copy, spec.text.as_bytes())
-        }
-        Err(e) => Err(Error::io(&copy, e)),
+        None => crate::image::io::write_atomic(&copy, spec.text.as_bytes()),
     }
 }
 
@@ -179,9 +191,9 @@ fn sequence(spec: &DatasetSpec, i: u32, dir: &Path, bar: &ProgressBar) -> Result
              the dataset file): {e}"
         ))
     })?;
-    match std::fs::read(&scene_path) {
-        Ok(old) if old == generated.toml.as_bytes() => {}
-        Ok(_) => {
+    match crate::input::read_bytes_optional(&scene_path, "generated scene file", crate::input::TEXT_MAX_BYTES)? {
+        Some(old) if old == generated.toml.as_bytes() => {}
+        Some(_) => {
             return Err(Error::Usage(format!(
                 "{}: differs from the scene this camsim generates for sequence {i} (made by another camsim \
                  version?); remove the folder {} to render the sequence again",
@@ -189,7 +201,7 @@ fn sequence(spec: &DatasetSpec, i: u32, dir: &Path, bar: &ProgressBar) -> Result
                 dir.display()
             )));
         }
-        Err(_) => crate::image::io::write_atomic(&scene_path, generated.toml.as_bytes())?,
+        None => crate::image::io::write_atomic(&scene_path, generated.toml.as_bytes())?,
     }
     let bvh = Bvh::build(&scene.geometry);
     let mut rendered = 0;
@@ -207,18 +219,24 @@ fn sequence(spec: &DatasetSpec, i: u32, dir: &Path, bar: &ProgressBar) -> Result
     Ok((rendered, generated.warnings))
 }
 
-/// Removes what an interrupted run leaves in a sequence folder: partial frame folders
-/// (`.frame_NNNNNN.partial`) and temporary files of atomic writes (`.NAME.tmp-*`), every
-/// entry whose name starts with `.`.
-fn remove_temporaries(dir: &Path) -> Result<()> {
+/// Removes what an interrupted (or concurrent) run leaves in a sequence folder: partial frame
+/// folders (`.frame_NNNNNN.partial`) and temporary files of atomic writes (`.NAME.tmp-*`),
+/// every entry whose name starts with `.`, in the folder and in its frame folders (a
+/// temporary can be caught inside a frame folder when it is renamed into place). No manifest
+/// lists such a name. The caller holds the sequence's lock.
+pub fn remove_temporaries(dir: &Path) -> Result<()> {
     let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
     for entry in entries {
         let entry = entry.map_err(|e| Error::io(dir, e))?;
+        let path = entry.path();
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
         if !entry.file_name().to_string_lossy().starts_with('.') {
+            if is_dir {
+                remove_temporaries(&path)?;
+            }
             continue;
         }
-        let path = entry.path();
-        let r = if entry.file_type().is_ok_and(|t| t.is_dir()) {
+        let r = if is_dir {
             std::fs::remove_dir_all(&path)
         } else {
             std::fs::remove_file(&path)

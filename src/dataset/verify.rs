@@ -7,7 +7,7 @@ use crate::dataset::generate::sequence_dir_name;
 use crate::dataset::manifest::{self, DATASET_COPY, DONE, DatasetManifest, MANIFEST, SEQUENCE_META, SequenceManifest};
 use crate::error::{Error, Result};
 use std::collections::BTreeSet;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// What verification found.
 #[derive(Clone, Debug, Default)]
@@ -56,7 +56,7 @@ pub fn verify(dir: &Path) -> Result<VerifyReport> {
         None
     };
     match (&top, manifest::hash_file(&dir.join(DATASET_COPY))) {
-        (_, Err(_)) => r.problems.push(format!("{DATASET_COPY}: missing")),
+        (_, Err(e)) => r.problems.push(unreadable(DATASET_COPY, &e)),
         (Some(t), Ok(e)) if e != t.dataset_toml => r
             .problems
             .push(format!("{DATASET_COPY}: SHA-256 or size differs from {MANIFEST}")),
@@ -66,7 +66,17 @@ pub fn verify(dir: &Path) -> Result<VerifyReport> {
     // The sequences: those the manifest names (0..N) and those on disk.
     let mut names: BTreeSet<String> = BTreeSet::new();
     if let Some(t) = &top {
-        for i in 0..t.sequences {
+        // A manifest that claims more sequences than it lists is reported once beyond a
+        // margin, not once per claimed sequence (a corrupt count could be 4 billion).
+        let shown = t.sequences.min(t.sequence_manifests.len() as u32 + 100);
+        if shown < t.sequences {
+            r.problems.push(format!(
+                "{MANIFEST}: claims {} sequences but lists {} (sequences from {shown} on not checked)",
+                t.sequences,
+                t.sequence_manifests.len()
+            ));
+        }
+        for i in 0..shown {
             let n = sequence_dir_name(i);
             if !t.sequence_manifests.contains_key(&n) {
                 r.problems.push(format!("{MANIFEST}: does not list {n}"));
@@ -74,7 +84,11 @@ pub fn verify(dir: &Path) -> Result<VerifyReport> {
             names.insert(n);
         }
         for n in t.sequence_manifests.keys() {
-            if !names.contains(n) {
+            if !is_sequence_name(n) {
+                r.problems.push(format!(
+                    "{MANIFEST}: lists {n:?}, not a sequence folder name (sequence_NNNNNN): not read"
+                ));
+            } else if !names.contains(n) {
                 r.problems
                     .push(format!("{MANIFEST}: lists {n}, beyond its {} sequences", t.sequences));
                 names.insert(n.clone());
@@ -96,6 +110,7 @@ pub fn verify(dir: &Path) -> Result<VerifyReport> {
     for name in &names {
         let recorded = top.as_ref().and_then(|t| t.sequence_manifests.get(name));
         sequence(
+            dir,
             &dir.join(name),
             name,
             recorded.map(String::as_str),
@@ -106,8 +121,42 @@ pub fn verify(dir: &Path) -> Result<VerifyReport> {
     Ok(r)
 }
 
-/// Checks one sequence folder, adding its problems to `r`.
-fn sequence(dir: &Path, name: &str, recorded: Option<&str>, has_top: bool, r: &mut VerifyReport) {
+/// True for a plain `sequence_...` folder name (no separator, no `..`).
+fn is_sequence_name(name: &str) -> bool {
+    name.starts_with("sequence_") && manifest::is_inside(name) && !name.contains('/')
+}
+
+/// The problem line for a file that could not be hashed: `missing` when it does not exist,
+/// else why it was not read (a pipe, a device, a folder, permissions).
+fn unreadable(rel: &str, e: &Error) -> String {
+    match e {
+        Error::Usage(m) if m.ends_with("not found") => format!("{rel}: missing"),
+        Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => format!("{rel}: missing"),
+        other => other.to_string(),
+    }
+}
+
+/// Where the manifest's relative path `rel` lies in the sequence folder `dir` of the dataset
+/// `root`, or why it is not read: a path that leaves the folder (`..`, absolute), or a
+/// symbolic link that resolves outside the dataset.
+fn dataset_path(root: &Path, dir: &Path, rel: &str) -> std::result::Result<PathBuf, String> {
+    if !manifest::is_inside(rel) {
+        return Err("the manifest names a path outside the sequence folder: not read".into());
+    }
+    let path = dir.join(rel);
+    if let (Ok(real), Ok(base)) = (path.canonicalize(), root.canonicalize())
+        && !real.starts_with(&base)
+    {
+        return Err(format!(
+            "a symbolic link to {}, outside the dataset: not read",
+            real.display()
+        ));
+    }
+    Ok(path)
+}
+
+/// Checks one sequence folder `dir` of the dataset `root`, adding its problems to `r`.
+fn sequence(root: &Path, dir: &Path, name: &str, recorded: Option<&str>, has_top: bool, r: &mut VerifyReport) {
     if !dir.is_dir() {
         r.problems.push(format!("{name}: missing"));
         return;
@@ -120,8 +169,8 @@ fn sequence(dir: &Path, name: &str, recorded: Option<&str>, has_top: bool, r: &m
     let path = dir.join(MANIFEST);
     let sha = match manifest::hash_file(&path) {
         Ok(e) => e.sha256,
-        Err(_) => {
-            r.problems.push(format!("{name}/{MANIFEST}: missing"));
+        Err(e) => {
+            r.problems.push(unreadable(&format!("{name}/{MANIFEST}"), &e));
             return;
         }
     };
@@ -144,9 +193,18 @@ fn sequence(dir: &Path, name: &str, recorded: Option<&str>, has_top: bool, r: &m
         }
     };
     r.frames += m.frames as u64;
-    for k in 0..m.frames {
-        let prefix = format!("{}/", frame_dir_name(k));
-        if !m.files.keys().any(|f| f.starts_with(&prefix)) {
+    let listed: BTreeSet<&str> = m.files.keys().filter_map(|f| f.split_once('/').map(|p| p.0)).collect();
+    // As for the sequences: a corrupt frame count is reported once beyond a margin.
+    let shown = m.frames.min(listed.len() as u32 + 100);
+    if shown < m.frames {
+        r.problems.push(format!(
+            "{name}: {MANIFEST} claims {} frames but lists files of {} folders (frames from {shown} on not checked)",
+            m.frames,
+            listed.len()
+        ));
+    }
+    for k in 0..shown {
+        if !listed.contains(frame_dir_name(k).as_str()) {
             r.problems
                 .push(format!("{name}: {MANIFEST} lists no file of {}", frame_dir_name(k)));
         }
@@ -154,8 +212,15 @@ fn sequence(dir: &Path, name: &str, recorded: Option<&str>, has_top: bool, r: &m
     for (rel, want) in &m.files {
         r.files += 1;
         r.bytes += want.size;
-        match manifest::hash_file(&dir.join(rel)) {
-            Err(_) => r.problems.push(format!("{name}/{rel}: missing")),
+        let path = match dataset_path(root, dir, rel) {
+            Ok(p) => p,
+            Err(why) => {
+                r.problems.push(format!("{name}/{rel}: {why}"));
+                continue;
+            }
+        };
+        match manifest::hash_file(&path) {
+            Err(e) => r.problems.push(unreadable(&format!("{name}/{rel}"), &e)),
             Ok(got) if got.size != want.size => r.problems.push(format!(
                 "{name}/{rel}: size {} bytes, the manifest says {}",
                 got.size, want.size

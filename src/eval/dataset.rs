@@ -189,9 +189,14 @@ impl FrameData {
     /// Loads `image.png`, `truth.exr` and `labels.json` of `frame`.
     pub fn load(frame: &EvalFrame) -> Result<Self> {
         let image_path = frame.dir.join("image.png");
-        let bytes = std::fs::read(&image_path).map_err(|e| Error::io(&image_path, e))?;
+        let bytes = crate::input::read_bytes(&image_path, "PNG image", crate::input::BINARY_MAX_BYTES)?;
         let decoded = image::load_from_memory(&bytes)
-            .map_err(|e| Error::Runtime(format!("{}: cannot decode: {e}", image_path.display())))?
+            .map_err(|e| Error::Input {
+                file: image_path.clone(),
+                line: 0,
+                column: 0,
+                message: format!("cannot decode the image: {e}"),
+            })?
             .to_rgb8();
         let (width, height) = (decoded.width() as usize, decoded.height() as usize);
         let rgb = decoded.into_raw();
@@ -228,7 +233,7 @@ impl FrameData {
             albedo: flag("boundary.albedo")?,
         };
         let labels_path = frame.dir.join("labels.json");
-        let text = std::fs::read_to_string(&labels_path).map_err(|e| Error::io(&labels_path, e))?;
+        let text = crate::input::read_text(&labels_path, "camsim labels.json", crate::input::TEXT_MAX_BYTES)?;
         let labels: LabelsFile = serde_json::from_str(&text).map_err(|e| Error::Input {
             file: labels_path.clone(),
             line: e.line(),

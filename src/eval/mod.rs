@@ -69,6 +69,10 @@ pub struct EvalOptions {
 /// (the caller writes the report itself with [`TaskReport::write`]).
 pub fn run(task: Task, dataset_dir: &Path, out: &Path, options: &EvalOptions) -> Result<TaskReport> {
     let dataset = EvalDataset::open(dataset_dir)?;
+    let missing = match &options.predictions {
+        Some(pred) => predictions::missing_predictions(&dataset, task, pred)?,
+        None => Vec::new(),
+    };
     std::fs::create_dir_all(out).map_err(|e| crate::error::Error::io(out, e))?;
     let mut report = match task {
         Task::Edges => edges::evaluate(&dataset, out, options)?,
@@ -81,6 +85,25 @@ pub fn run(task: Task, dataset_dir: &Path, out: &Path, options: &EvalOptions) ->
     };
     report.task = task.name().to_string();
     report.dataset = dataset_dir.display().to_string();
+    if !missing.is_empty() {
+        let (file, pairwise) = predictions::prediction_file(task);
+        let (of, items) = if pairwise {
+            (dataset.pairs().len(), "pairs (named by their first frame)")
+        } else {
+            (dataset.frames.len(), "frames")
+        };
+        report.notes.push(format!(
+            "no {file} for {} of the {of} {items}: {}",
+            missing.len(),
+            missing.join(", ")
+        ));
+        if let Some(m) = report.metrics.as_object_mut() {
+            m.insert(
+                "missing_predictions".into(),
+                serde_json::json!({"file": file, "pairwise": pairwise, "keys": missing}),
+            );
+        }
+    }
     Ok(report)
 }
 

@@ -23,7 +23,7 @@ use std::path::Path;
 use serde_json::json;
 
 use super::dataset::{EvalDataset, EvalFrame, FrameData, Visit};
-use super::predictions::read_csv_columns;
+use super::predictions::{input_error, read_csv_columns, read_csv_rows};
 use super::report::{Headline, TaskReport, fmt3};
 use super::{EvalOptions, overlay_file, progress, source};
 use crate::error::Result;
@@ -139,16 +139,29 @@ fn detect(task: PointTask, data: &FrameData, key: &str, options: &EvalOptions) -
             }))
         }
         (Some(pred), PointTask::Blobs) => {
-            let rows = read_csv_columns(&pred.join(key).join("blobs.csv"), &["x", "y", "sigma_px"], &["score"])?;
-            Ok(rows.map(|r| {
-                r.iter()
-                    .map(|v| Detection {
+            let path = pred.join(key).join("blobs.csv");
+            let Some(rows) = read_csv_rows(&path, &["x", "y", "sigma_px"], &["score"])? else {
+                return Ok(None);
+            };
+            rows.iter()
+                .map(|(line, v)| {
+                    // A blob's scale is a positive length: zero or negative is a broken file,
+                    // not a detection to score (its circle would have no area).
+                    if v[2] <= 0.0 {
+                        return Err(input_error(
+                            &path,
+                            *line,
+                            format!("column `sigma_px`: expected a positive scale in pixels, found {}", v[2]),
+                        ));
+                    }
+                    Ok(Detection {
                         x: v[0] as f32,
                         y: v[1] as f32,
                         radius_px: (v[2] * std::f64::consts::SQRT_2) as f32,
                     })
-                    .collect()
-            }))
+                })
+                .collect::<Result<Vec<_>>>()
+                .map(Some)
         }
     }
 }

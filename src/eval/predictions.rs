@@ -6,10 +6,13 @@ use std::path::Path;
 
 use serde::de::DeserializeOwned;
 
+use super::Task;
+use super::dataset::EvalDataset;
 use crate::error::{Error, Result};
 use crate::vision::gray::GrayImage;
 
-fn input_error(path: &Path, line: usize, message: String) -> Error {
+/// An input error at 1-based `line` of the prediction file `path` (exit code 2).
+pub fn input_error(path: &Path, line: usize, message: String) -> Error {
     Error::Input {
         file: path.to_path_buf(),
         line,
@@ -18,15 +21,32 @@ fn input_error(path: &Path, line: usize, message: String) -> Error {
     }
 }
 
+/// The text of the prediction file `path`, `Ok(None)` when it does not exist; read through
+/// [`crate::input::read_text_optional`]: a folder, a pipe, a device, a file over
+/// [`crate::input::TEXT_MAX_BYTES`] or invalid UTF-8 (located) is bad input, exit code 2.
+fn read_prediction_text(path: &Path) -> Result<Option<String>> {
+    let name = path
+        .file_name()
+        .map_or_else(|| "prediction".to_string(), |n| n.to_string_lossy().into_owned());
+    crate::input::read_text_optional(path, &format!("{name} prediction file"), crate::input::TEXT_MAX_BYTES)
+}
+
 /// Reads a CSV of numbers with a header line. `required` columns must be in the header (in
 /// any order); `optional` ones may be. Returns, per data line, the values of `required` then
 /// `optional` (NaN for a missing optional column). Blank lines and lines starting with `#`
 /// are skipped.
 pub fn read_csv_columns(path: &Path, required: &[&str], optional: &[&str]) -> Result<Option<Vec<Vec<f64>>>> {
-    let text = match std::fs::read_to_string(path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(Error::io(path, e)),
+    Ok(read_csv_rows(path, required, optional)?.map(|rows| rows.into_iter().map(|(_, r)| r).collect()))
+}
+
+/// Rows of a prediction CSV, each with its 1-based line number in the file.
+pub type NumberedRows = Vec<(usize, Vec<f64>)>;
+
+/// [`read_csv_columns`], each row with its 1-based line number in the file (for errors a
+/// caller finds in the values, such as a negative scale).
+pub fn read_csv_rows(path: &Path, required: &[&str], optional: &[&str]) -> Result<Option<NumberedRows>> {
+    let Some(text) = read_prediction_text(path)? else {
+        return Ok(None);
     };
     let mut lines = text
         .lines()
@@ -90,17 +110,15 @@ pub fn read_csv_columns(path: &Path, required: &[&str], optional: &[&str]) -> Re
             };
             row.push(value);
         }
-        rows.push(row);
+        rows.push((no + 1, row));
     }
     Ok(Some(rows))
 }
 
 /// Reads a JSON file into `T`; `Ok(None)` when it does not exist.
 pub fn read_json<T: DeserializeOwned>(path: &Path, what: &str) -> Result<Option<T>> {
-    let text = match std::fs::read_to_string(path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(Error::io(path, e)),
+    let Some(text) = read_prediction_text(path)? else {
+        return Ok(None);
     };
     serde_json::from_str(&text).map(Some).map_err(|e| Error::Input {
         file: path.to_path_buf(),
@@ -128,6 +146,68 @@ pub fn read_edge_png(path: &Path, width: usize, height: usize) -> Result<Option<
         ));
     }
     Ok(Some(map))
+}
+
+/// The file a task reads from `PRED/KEY/`, and whether `KEY` is the first frame of a pair
+/// (the pairwise tasks) rather than any frame.
+pub fn prediction_file(task: Task) -> (&'static str, bool) {
+    match task {
+        Task::Edges => ("edges.png", false),
+        Task::Corners => ("corners.csv", false),
+        Task::Blobs => ("blobs.csv", false),
+        Task::Lines => ("lines.json", false),
+        Task::Matches => ("matches.csv", true),
+        Task::Homography => ("homography.json", true),
+        Task::Template => ("template.json", true),
+    }
+}
+
+/// Which predictions of `task` the folder `pred` lacks for `dataset`: the keys of the
+/// frames (or of the first frames of the pairs) with no `PRED/KEY/FILE`, in key order.
+///
+/// Errors (usage, exit code 2) when `pred` is not a folder, or when it holds the file for no
+/// frame at all: that is a wrong path or layout, not a detector that found nothing, and
+/// scoring it would report zeros as if they were a result.
+pub fn missing_predictions(dataset: &EvalDataset, task: Task, pred: &Path) -> Result<Vec<String>> {
+    if !pred.is_dir() {
+        return Err(Error::Usage(format!(
+            "--predictions {}: {} (expected a folder that mirrors the dataset's frame folders, \
+             see docs/evaluation.md)",
+            pred.display(),
+            if pred.exists() {
+                "not a folder"
+            } else {
+                "no such folder"
+            }
+        )));
+    }
+    let (file, pairwise) = prediction_file(task);
+    let keys: Vec<&str> = if pairwise {
+        dataset
+            .pairs()
+            .iter()
+            .map(|&(a, _)| dataset.frames[a].key.as_str())
+            .collect()
+    } else {
+        dataset.frames.iter().map(|f| f.key.as_str()).collect()
+    };
+    let missing: Vec<String> = keys
+        .iter()
+        .filter(|k| std::fs::symlink_metadata(pred.join(k).join(file)).is_err())
+        .map(|k| k.to_string())
+        .collect();
+    if !keys.is_empty() && missing.len() == keys.len() {
+        return Err(Error::Usage(format!(
+            "--predictions {}: no {file} for any of the {} {} of {} (expected {}, as in \
+             docs/evaluation.md)",
+            pred.display(),
+            keys.len(),
+            if pairwise { "frame pairs" } else { "frames" },
+            dataset.root.display(),
+            pred.join(keys[0]).join(file).display()
+        )));
+    }
+    Ok(missing)
 }
 
 /// `homography.json`: per planar object, `H` from this frame's pixels to the next frame's.

@@ -142,10 +142,11 @@ pub fn write_flo(path: &Path, width: u32, height: u32, u: &[f32], v: &[f32]) -> 
 /// Reads a Middlebury `.flo` file into `(width, height, u, v)` (pixels, row-major, row 0 at the
 /// top), every value bit for bit; "unknown" values (`|x| > 1e9`) are returned as stored.
 ///
-/// Errors: `Error::Io` if the file cannot be read; `Error::Runtime`, naming the path, if it is
-/// not a well-formed `.flo` file (see [`decode_flo`]).
+/// Errors: `Error::Usage` (exit code 2) for a missing path, a folder, a pipe, a device or a
+/// file over [`crate::input::BINARY_MAX_BYTES`]; `Error::Io` if it cannot be read;
+/// `Error::Runtime`, naming the path, if it is not a well-formed `.flo` file (see [`decode_flo`]).
 pub fn read_flo(path: &Path) -> Result<(u32, u32, Vec<f32>, Vec<f32>)> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::input::read_bytes(path, ".flo flow file", crate::input::BINARY_MAX_BYTES)?;
     decode_flo(&bytes).map_err(|e| Error::Runtime(format!("{}: {e}", path.display())))
 }
 
@@ -249,7 +250,8 @@ mod tests {
         let msg = read_flo(&path).unwrap_err().to_string();
         assert!(msg.contains("short.flo") && msg.contains("header"), "{msg}");
         let missing = dir.path().join("missing.flo");
-        assert!(matches!(read_flo(&missing), Err(Error::Io { .. })));
+        let e = read_flo(&missing).unwrap_err();
+        assert!(e.exit_code() == 2 && e.to_string().contains("missing.flo"), "{e}");
     }
 
     #[test]

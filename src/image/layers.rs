@@ -176,12 +176,13 @@ pub fn write_layers_exr(path: &Path, layers: &Layers) -> Result<()> {
 /// kept: row 0 is the window's top row. Reading is pedantic: trailing garbage or a missing
 /// block is an error rather than silently zero-filled pixels.
 ///
-/// Errors: `Error::Io` if the file cannot be read; `Error::Runtime`, naming the path, if it is
-/// not a readable OpenEXR file.
+/// Errors: `Error::Usage` (exit code 2) for a missing path, a folder, a pipe, a device or a
+/// file over [`crate::input::BINARY_MAX_BYTES`]; `Error::Io` if it cannot be read;
+/// `Error::Runtime`, naming the path, if it is not a readable OpenEXR file.
 pub fn read_layers_exr(path: &Path) -> Result<Layers> {
     use exr::prelude::{FlatSamples, ReadChannels, ReadLayers, read};
     let fail = |e: String| Error::Runtime(format!("{}: cannot read EXR: {e}", path.display()));
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::input::read_bytes(path, "OpenEXR file", crate::input::BINARY_MAX_BYTES)?;
     let image = read()
         .no_deep_data()
         .largest_resolution_level()
@@ -326,10 +327,12 @@ mod tests {
         std::fs::write(&path, b"P6\n1 1\n255\n\0\0\0").unwrap();
         let e = read_layers_exr(&path).unwrap_err();
         assert!(matches!(e, Error::Runtime(_)) && e.to_string().contains("t.exr"), "{e}");
-        assert!(matches!(
-            read_layers_exr(&dir.path().join("no.exr")),
-            Err(Error::Io { .. })
-        ));
+        // A missing file is bad input (exit code 2) naming the path.
+        let e = read_layers_exr(&dir.path().join("no.exr")).unwrap_err();
+        assert!(
+            e.exit_code() == 2 && e.to_string().contains("no.exr: OpenEXR file not found"),
+            "{e}"
+        );
 
         write_layers_exr(&path, &truth(3, 2)).unwrap();
         let bytes = std::fs::read(&path).unwrap();

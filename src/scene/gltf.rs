@@ -71,7 +71,8 @@ pub struct RgbaImage8 {
 /// Malformed data the `gltf` crate would panic on is checked for first, and any remaining
 /// panic inside it is caught and turned into an error.
 pub fn load_gltf(path: &Path) -> Result<(Vec<GltfShape>, Vec<String>), String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read glTF file {}: {e}", path.display()))?;
+    let bytes = crate::input::read_bytes(path, "glTF file", crate::input::BINARY_MAX_BYTES)
+        .map_err(|e| format!("cannot read glTF file: {e}"))?;
     catch_unwind(AssertUnwindSafe(|| load_bytes(path, &bytes))).unwrap_or_else(|_| {
         Err(format!(
             "cannot load glTF file {}: malformed data (the glTF reader panicked)",

@@ -2,10 +2,10 @@
 //! textures. The camera is built in [`super::camera_load`], objects and lights in
 //! [`super::build`].
 //!
-//! The load path never panics on user input: every problem is an [`Error::Input`] naming
+//! The load path never panics on user input: every problem is an [`crate::error::Error::Input`] naming
 //! the file, line, column, key and what was expected.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::math::{Vec2, Vec3};
 use crate::scene::build::Builder;
 use crate::scene::desc::{MaterialDesc, RenderDesc, SceneDesc, Sp, TextureDesc};
@@ -22,30 +22,12 @@ pub fn load(path: &Path) -> Result<Scene> {
     load_str(&text, path, &dir)
 }
 
-/// The text of the UTF-8 TOML input file `path` (a `kind` file: "scene", "dataset"), with
-/// the errors a user can act on: a folder, a missing file (usage errors), invalid UTF-8
-/// (located at the first bad byte).
+/// The text of the UTF-8 TOML input file `path` (a `kind` file: "scene", "dataset"), read
+/// through [`crate::input::read_text`]: a folder, a pipe, a device, a missing file or one
+/// over [`crate::input::TEXT_MAX_BYTES`] is a usage error, invalid UTF-8 an error located at
+/// the first bad byte (exit code 2 for all).
 pub fn read_input_text(path: &Path, kind: &str) -> Result<String> {
-    if path.is_dir() {
-        return Err(Error::Usage(format!(
-            "{}: is a folder, not a {kind} file",
-            path.display()
-        )));
-    }
-    let bytes = std::fs::read(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => Error::Usage(format!("{}: {kind} file not found", path.display())),
-        _ => Error::io(path, e),
-    })?;
-    String::from_utf8(bytes).map_err(|e| {
-        let valid = e.utf8_error().valid_up_to();
-        let prefix = String::from_utf8_lossy(&e.as_bytes()[..valid]).into_owned();
-        Error::at_offset(
-            path,
-            &prefix,
-            valid,
-            format!("the file is not valid UTF-8 text ({kind} files are UTF-8 TOML)"),
-        )
-    })
+    crate::input::read_text(path, &format!("{kind} file"), crate::input::TEXT_MAX_BYTES)
 }
 
 /// Loads a scene from `text`, reporting errors against `file` and resolving relative paths
@@ -85,6 +67,9 @@ pub fn load_str(text: &str, file: &Path, dir: &Path) -> Result<Scene> {
     let mut scene = builder.finish(file.to_path_buf(), camera, sensor, render);
     let radius = scene.radius();
     crate::scene::sensor_load::resolve_illuminant(&mut scene.sensor, &scene.lights, &scene.emitters, radius);
+    scene
+        .warnings
+        .extend(crate::scene::sensor_load::iso_warning(&scene.camera, &scene.sensor));
     Ok(scene)
 }
 

@@ -55,7 +55,8 @@ pub struct ObjMaterial {
 /// ignored; triangles with out-of-range indices, non-finite vertices or zero area are dropped,
 /// and objects left without triangles are omitted. Normals are renormalised.
 pub fn load_obj(path: &Path) -> Result<Vec<ObjShape>, String> {
-    let text = fs::read_to_string(path).map_err(|e| format!("cannot read OBJ file {}: {e}", path.display()))?;
+    let text = crate::input::read_text(path, "OBJ file", crate::input::BINARY_MAX_BYTES)
+        .map_err(|e| format!("cannot read OBJ file: {e}"))?;
     check_relative_indices(&text).map_err(|e| format!("cannot parse OBJ file {}: {e}", path.display()))?;
     let base = path.parent().unwrap_or(Path::new("."));
     // (folder, material count) of each successfully loaded .mtl, in load order.

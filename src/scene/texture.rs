@@ -99,7 +99,9 @@ impl ImageTexture {
     /// Reads an image file (PNG or JPEG); `srgb` says whether its values are sRGB-encoded
     /// (decoded to linear here) or already linear. Errors name the file.
     pub fn load(path: &std::path::Path, srgb: bool, uv_scale: Vec2) -> Result<Self, String> {
-        let img = image::open(path)
+        let bytes = crate::input::read_bytes(path, "PNG or JPEG image", crate::input::BINARY_MAX_BYTES)
+            .map_err(|e| format!("cannot read image: {e}"))?;
+        let img = image::load_from_memory(&bytes)
             .map_err(|e| format!("cannot read image {}: {e}", path.display()))?
             .to_rgb32f();
         let decode = |x: f32| if srgb { srgb_to_linear(x) } else { x };

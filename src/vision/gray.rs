@@ -167,9 +167,11 @@ impl GrayImage {
     }
 
     /// Reads a PNG or JPEG as grey: colour through [`GrayImage::from_rgb8`], 8-bit grey as
-    /// `g / 255`, 16-bit grey as `g / 65535`.
+    /// `g / 255`, 16-bit grey as `g / 65535`. The file is read through
+    /// [`crate::input::read_bytes`]: a folder, a pipe, a device or a file over
+    /// [`crate::input::BINARY_MAX_BYTES`] is a usage error (exit code 2).
     pub fn load(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes = crate::input::read_bytes(path, "PNG or JPEG image", crate::input::BINARY_MAX_BYTES)?;
         let decoded = image::load_from_memory(&bytes).map_err(|e| Error::Input {
             file: path.to_path_buf(),
             line: 0,
