@@ -3,46 +3,15 @@
 //! shard at once; a temporary left inside a finished frame. Every child runs under a timeout
 //! and is killed if it overruns, failing the test instead of hanging the suite.
 
-use std::io::Read;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
-fn camsim_within(args: &[&str], timeout: Duration) -> (i32, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(args)
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("SLURM_ARRAY_TASK_COUNT")
-        .env_remove("JOB_COMPLETION_INDEX")
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the camsim binary runs");
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed() > timeout {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("camsim {args:?} ran past {timeout:?} (blocked?); killed");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    let (mut out, mut err) = (String::new(), String::new());
-    child.stdout.take().unwrap().read_to_string(&mut out).unwrap();
-    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
-    (status.code().unwrap_or(-1), out, err)
-}
+use common::{camsim_within, s};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
 
 fn camsim(args: &[&str]) -> (i32, String, String) {
     camsim_within(args, Duration::from_secs(300))
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("a UTF-8 temporary path")
 }
 
 /// One sequence of two 32 x 24 frames at 1 spp, two boxes, one light.

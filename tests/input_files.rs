@@ -5,48 +5,17 @@
 //! child runs under a timeout and is killed if it overruns, failing the test). Also: `filter`
 //! and `eval` take `--threads` as `render` and `generate` do.
 
-use std::io::Read;
-use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+mod common;
 
-/// Runs `camsim args`; returns (exit code, stdout, stderr). Kills it and fails the test
-/// after `timeout` (a child that blocks on a pipe or reads /dev/zero would otherwise hang
-/// the suite).
-fn camsim_within(args: &[&str], timeout: Duration) -> (i32, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the camsim binary runs");
-    let start = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed() > timeout {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("camsim {args:?} ran past {timeout:?} (blocked or reading without end); killed");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    let (mut out, mut err) = (String::new(), String::new());
-    child.stdout.take().unwrap().read_to_string(&mut out).unwrap();
-    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
-    (status.code().unwrap_or(-1), out, err)
-}
+use common::{camsim_within, s};
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
 
 /// [`camsim_within`] with a limit for commands that fail at once (they take well under a
 /// second; the margin is for a loaded test machine).
 fn camsim(args: &[&str]) -> (i32, String, String) {
     camsim_within(args, Duration::from_secs(60))
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("a UTF-8 temporary path")
 }
 
 /// A named pipe at `path`, made with mkfifo(1). Nothing ever writes to it, so a reader

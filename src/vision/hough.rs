@@ -239,28 +239,18 @@ fn detect(edges: &GrayImage, orientation: Option<&GrayImage>, options: &HoughOpt
         let (mut theta, mut rho) = refine(&raw, t, r, options.refinement);
         let radius = options.tag_radius_bins;
         let mut tagged = tag(&voters, &raw, theta, rho, half_width, radius);
-        if options.refinement == PeakRefinement::LeastSquares {
-            let pts: Vec<(f64, f64)> = tagged
-                .iter()
-                .map(|&i| (voters.x[i] as f64, voters.y[i] as f64))
-                .collect();
-            let weights: Vec<f64> = tagged.iter().map(|&i| voters.weight[i] as f64).collect();
-            if let Some(l) = fit_line_weighted_total_least_squares(&pts, &weights) {
-                (theta, rho) = wrap_theta(l.normal_angle_rad() as f32, l.d as f32);
-                tagged = tag(&voters, &raw, theta, rho, half_width, radius);
-            }
+        if options.refinement == PeakRefinement::LeastSquares
+            && let Some(line) = refit(&voters, &tagged)
+        {
+            (theta, rho) = line;
+            tagged = tag(&voters, &raw, theta, rho, half_width, radius);
         }
         if let Some(gap) = options.max_gap_px {
             tagged = heaviest_run(&voters, &tagged, theta, gap);
-            if options.refinement == PeakRefinement::LeastSquares {
-                let pts: Vec<(f64, f64)> = tagged
-                    .iter()
-                    .map(|&i| (voters.x[i] as f64, voters.y[i] as f64))
-                    .collect();
-                let weights: Vec<f64> = tagged.iter().map(|&i| voters.weight[i] as f64).collect();
-                if let Some(l) = fit_line_weighted_total_least_squares(&pts, &weights) {
-                    (theta, rho) = wrap_theta(l.normal_angle_rad() as f32, l.d as f32);
-                }
+            if options.refinement == PeakRefinement::LeastSquares
+                && let Some(line) = refit(&voters, &tagged)
+            {
+                (theta, rho) = line;
             }
         }
         if options.exclusive_votes {
@@ -516,6 +506,18 @@ fn wrap_theta(theta: f32, rho: f32) -> (f32, f32) {
         (theta, rho)
     };
     (theta.clamp(0.0, PI - f32::EPSILON), rho)
+}
+
+/// The weighted total-least-squares line through the voters `tagged`, as the peak's
+/// `(theta, rho)` (theta wrapped to [0, pi)), or `None` when they do not fix a line.
+fn refit(voters: &Voters, tagged: &[usize]) -> Option<(f32, f32)> {
+    let pts: Vec<(f64, f64)> = tagged
+        .iter()
+        .map(|&i| (voters.x[i] as f64, voters.y[i] as f64))
+        .collect();
+    let weights: Vec<f64> = tagged.iter().map(|&i| voters.weight[i] as f64).collect();
+    let l = fit_line_weighted_total_least_squares(&pts, &weights)?;
+    Some(wrap_theta(l.normal_angle_rad() as f32, l.d as f32))
 }
 
 /// The heaviest run of `tagged` voters along the line of normal angle `theta`: sorted by
