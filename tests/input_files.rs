@@ -250,3 +250,54 @@ fn broken_prediction_files_are_located_exit_2() {
     mkfifo(&dir.join("lines.json"));
     assert_bad_input(&eval("lines"), &["lines.json", "a named pipe"]);
 }
+
+/// A scene with one mesh object of `kind` ("obj" / "gltf") at `mesh` (a file name in the
+/// scene's folder).
+fn mesh_scene(dir: &Path, kind: &str, mesh: &str) -> std::path::PathBuf {
+    let scene = dir.join("scene.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "[camera]\nposition = [0.0, 1.0, 4.0]\nlook_at = [0.0, 0.5, 0.0]\nresolution = [32, 24]\n\
+             focal_length_mm = 35.0\n\n[[object]]\ntype = \"{kind}\"\npath = \"{mesh}\"\n\n\
+             [[light]]\ntype = \"point\"\nposition = [1.0, 3.0, 2.0]\nintensity_cd = 100.0\n"
+        ),
+    )
+    .unwrap();
+    scene
+}
+
+#[test]
+fn files_a_mesh_names_are_refused_when_they_are_pipes_or_devices() {
+    // Before: an OBJ's `mtllib` was read with a plain read (a pipe blocked, /dev/zero ran out
+    // of memory), and a glTF `file://` buffer or any image URI went to the gltf crate unchecked.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let fixture = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/good/assets/");
+    let obj = std::fs::read_to_string(format!("{fixture}tetra.obj")).unwrap();
+    std::fs::write(
+        dir.join("tetra.obj"),
+        obj.replace("mtllib tetra.mtl", "mtllib pipe.mtl"),
+    )
+    .unwrap();
+    mkfifo(&dir.join("pipe.mtl"));
+    let scene = mesh_scene(dir, "obj", "tetra.obj");
+    assert_bad_input(&camsim(&["check", s(&scene)]), &["pipe.mtl", "a named pipe"]);
+
+    let gltf = std::fs::read_to_string(format!("{fixture}panel.gltf")).unwrap();
+    let uri = gltf
+        .split("\"uri\"")
+        .nth(1)
+        .and_then(|rest| rest.split('"').nth(1))
+        .expect("the fixture has an external or embedded buffer")
+        .to_string();
+    for (name, target) in [
+        ("zero.gltf", "file:///dev/zero"),
+        ("http.gltf", "https://example.invalid/b.bin"),
+    ] {
+        std::fs::write(dir.join(name), gltf.replacen(&uri, target, 1)).unwrap();
+        let scene = mesh_scene(dir, "gltf", name);
+        let r = camsim(&["check", s(&scene)]);
+        assert_bad_input(&r, &[name]);
+    }
+}

@@ -375,7 +375,7 @@ pub fn write_coco(path: &Path, file: &CocoFile) -> Result<()> {
 /// segmentation whose size is not its image's `[height, width]` or whose counts are malformed,
 /// and `keypoints` that are not whole triplets.
 pub fn read_coco(path: &Path) -> Result<CocoFile> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::input::read_bytes(path, "COCO JSON file", crate::input::TEXT_MAX_BYTES)?;
     let file: CocoFile = serde_json::from_slice(&bytes).map_err(|e| json_error(path, &bytes, &e))?;
     check(&file).map_err(|m| Error::Usage(format!("{}: {m}", path.display())))?;
     Ok(file)

@@ -193,7 +193,7 @@ pub fn missing_predictions(dataset: &EvalDataset, task: Task, pred: &Path) -> Re
     };
     let missing: Vec<String> = keys
         .iter()
-        .filter(|k| std::fs::symlink_metadata(pred.join(k).join(file)).is_err())
+        .filter(|k| std::fs::metadata(pred.join(k).join(file)).is_err())
         .map(|k| k.to_string())
         .collect();
     if !keys.is_empty() && missing.len() == keys.len() {

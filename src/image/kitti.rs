@@ -109,7 +109,7 @@ fn write_png16(path: &Path, width: u32, height: u32, samples: &[u16], color: ima
 
 /// Reads a PNG file and decodes it, whatever its colour type.
 fn read_png(path: &Path) -> Result<image::DynamicImage> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::input::read_bytes(path, "PNG file", crate::input::BINARY_MAX_BYTES)?;
     image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
         .map_err(|e| Error::Runtime(format!("{}: cannot decode PNG: {e}", path.display())))
 }
@@ -379,7 +379,7 @@ mod tests {
         assert!(read_png_gray16(&cut).unwrap_err().to_string().contains("cut.png"));
         assert!(matches!(
             read_png_gray16(&dir.path().join("none.png")),
-            Err(Error::Io { .. })
+            Err(Error::Usage(_))
         ));
     }
 

@@ -3,11 +3,12 @@
 //!
 //! Ray origins are pushed off the surface along the geometric normal by a bound on the
 //! floating-point error of the hit point (the approach of pbrt-v4's `OffsetRayOrigin`), not by
-//! a fixed fraction of the distance to the world origin: the offset is
-//! [`OFFSET_REL`] times the largest coordinate magnitude of the triangle's vertices and the
-//! point, so it is about 1e-7 of the scene's distance from the world origin in units of the
-//! float spacing there, and shading never depends on where the origin is beyond f32
-//! precision. Shading itself (next-event estimation, BSDFs) always happens at the exact hit
+//! a fixed fraction of the distance to the world origin: the offset is [`OFFSET_REL`] (4e-6)
+//! times the largest coordinate magnitude of the hit triangle's vertices and the point, so it
+//! follows the floating-point spacing of the geometry being hit, and translating a scene
+//! changes shading only within f32 precision. A very large triangle gets a large offset
+//! everywhere on it (a plane 2 km across: 4 mm), so tessellate big ground planes where contact
+//! shadows matter. Shading itself (next-event estimation, BSDFs) always happens at the exact hit
 //! point [`SurfaceInteraction::p`]; the offset point is only a ray origin.
 
 use crate::accel::Hit;

@@ -9,7 +9,7 @@
 use crate::math::{Mat3, Mat4, Transform, Vec2, Vec3};
 use crate::scene::mesh::TriMesh;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// One glTF mesh primitive placed in the scene: geometry already transformed by the node
 /// hierarchy's world matrix (glTF nodes: matrix or TRS, parent * child), its
@@ -121,15 +121,17 @@ fn load_bytes(path: &Path, bytes: &[u8]) -> Result<(Vec<GltfShape>, Vec<String>)
         return Err(err(&format!("URI {bad:?} does not percent-decode to UTF-8")));
     }
     let base = path.parent().unwrap_or(Path::new("."));
-    // Name a missing external buffer (gltf's error only says "No such file or directory").
+    // Every external file the document names is checked before gltf reads it: a missing one
+    // is named (gltf's error only says "No such file or directory"), and a pipe, device or
+    // folder, or a file over the size limit, is refused unread.
     for buf in document.buffers() {
-        if let gltf::buffer::Source::Uri(uri) = buf.source()
-            && !uri.contains(':')
-        {
-            let file = base.join(percent_decode(uri));
-            if !file.is_file() {
-                return Err(err(&format!("buffer {} not found: {}", buf.index(), file.display())));
-            }
+        if let gltf::buffer::Source::Uri(uri) = buf.source() {
+            check_external(base, uri, &format!("buffer {}", buf.index()), true).map_err(|e| err(&e))?;
+        }
+    }
+    for img in document.images() {
+        if let gltf::image::Source::Uri { uri, .. } = img.source() {
+            check_external(base, uri, &format!("image {}", img.index()), false).map_err(|e| err(&e))?;
         }
     }
     let buffers = gltf::import_buffers(&document, Some(base), blob).map_err(|e| err(&e))?;
@@ -461,4 +463,42 @@ fn to_rgba8(d: gltf::image::Data) -> Result<RgbaImage8, String> {
         height: d.height,
         pixels,
     })
+}
+
+/// Checks the file an external glTF URI names (relative to `base`, or a `file://` URI)
+/// before gltf reads it: it must be a regular file within the size limit for meshes and
+/// images ([`crate::input::BINARY_MAX_BYTES`]). `data:` URIs are embedded and pass; other
+/// schemes are refused (camsim reads local files only). A missing file is an error when
+/// `missing_is_error` (buffers); a missing image is left to the loader, which warns and
+/// ignores it.
+fn check_external(base: &Path, uri: &str, what: &str, missing_is_error: bool) -> Result<(), String> {
+    if uri.starts_with("data:") {
+        return Ok(());
+    }
+    let file = if let Some(rest) = uri.strip_prefix("file://") {
+        PathBuf::from(percent_decode(rest))
+    } else if uri.contains(':') {
+        return Err(format!(
+            "{what}: URI {uri:?} has a scheme camsim does not read (relative paths, file:// and data: only)"
+        ));
+    } else {
+        base.join(percent_decode(uri))
+    };
+    if std::fs::metadata(&file).is_err_and(|e| e.kind() == std::io::ErrorKind::NotFound) {
+        return if missing_is_error {
+            Err(format!("{what} not found: {}", file.display()))
+        } else {
+            Ok(())
+        };
+    }
+    let meta = crate::input::check_regular_file(&file, &format!("glTF {what}")).map_err(|e| e.to_string())?;
+    if meta.len() > crate::input::BINARY_MAX_BYTES {
+        return Err(format!(
+            "{what}: {} is {} bytes, over the {} MiB limit (see docs/scene-format.md, \"Input limits\")",
+            file.display(),
+            meta.len(),
+            crate::input::BINARY_MAX_BYTES >> 20
+        ));
+    }
+    Ok(())
 }

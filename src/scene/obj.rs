@@ -66,15 +66,12 @@ pub fn load_obj(path: &Path) -> Result<Vec<ObjShape>, String> {
     let options = tobj::GPU_LOAD_OPTIONS;
     let loaded = tobj::load_obj_buf(&mut text.as_bytes(), &options, |mtl: &Path| {
         let full = base.join(mtl);
-        let parsed = match fs::read(&full) {
-            Err(e) if e.kind() == ErrorKind::NotFound => {
-                return Err(tobj::LoadError::OpenFileFailed);
-            }
+        if fs::metadata(&full).is_err_and(|e| e.kind() == ErrorKind::NotFound) {
+            return Err(tobj::LoadError::OpenFileFailed);
+        }
+        let parsed = match crate::input::read_text(&full, "MTL file", crate::input::TEXT_MAX_BYTES) {
             Err(e) => Err(e.to_string()),
-            Ok(bytes) => String::from_utf8(bytes)
-                .map_err(|e| e.to_string())
-                .and_then(|t| expand_colours(&t))
-                .and_then(|t| tobj::load_mtl_buf(&mut t.as_bytes()).map_err(|e| e.to_string())),
+            Ok(t) => expand_colours(&t).and_then(|t| tobj::load_mtl_buf(&mut t.as_bytes()).map_err(|e| e.to_string())),
         };
         match parsed {
             Ok(lib) => {

@@ -33,11 +33,12 @@ pub struct SensorConfig {
 
 impl SensorConfig {
     /// The noise-free sensor (`image.png` is then the exposure mapped to white at the
-    /// ISO 12232 saturation exposure).
+    /// ISO 12232 saturation exposure): the `ideal` preset, with its saturation-based base ISO,
+    /// whether a scene names it or has no `[sensor]` at all.
     pub fn ideal() -> Self {
         Self {
             name: "ideal".into(),
-            params: SensorParams::ideal(),
+            params: presets::preset("ideal").expect("the ideal preset exists"),
             cfa: None,
             demosaic: Demosaic::MalvarHeCutler,
             development: Development::default(),
@@ -48,5 +49,20 @@ impl SensorConfig {
     /// True for the ideal sensor without a CFA, development or injected noise.
     pub fn is_ideal(&self) -> bool {
         self.name == "ideal" && self.cfa.is_none() && self.injectors == Injectors::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scene_without_a_sensor_has_the_ideal_presets_base_iso() {
+        // Before: the default sensor kept base ISO 100 while `preset = "ideal"` and
+        // `camsim emva --sensor ideal` used its saturation-based speed, 98.6.
+        let default = SensorConfig::ideal().params;
+        let named = presets::preset("ideal").unwrap();
+        assert_eq!(default.base_iso, named.base_iso);
+        assert!((default.base_iso - default.saturation_based_iso()).abs() < 1e-9);
     }
 }
