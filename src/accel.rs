@@ -411,7 +411,7 @@ fn splitmix64(x: u64) -> u64 {
 /// every hit for directions with negative-zero components (such as `-Vec3::Z`), which the
 /// camera and mirror reflections do produce; adding +0.0 clears the sign bit of zeros only.
 #[inline]
-fn positive_zeros(dir: Vec3) -> Vec3A {
+pub(crate) fn positive_zeros(dir: Vec3) -> Vec3A {
     Vec3A::from(dir + Vec3::ZERO)
 }
 

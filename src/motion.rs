@@ -8,7 +8,7 @@
 //! position towards the interpolated target, so the camera keeps looking at the (moving)
 //! target at every time, not only on its keys (a slerp of the key rotations does not).
 
-use crate::math::{Mat3, Mat4, Quat, Transform, Vec3};
+use crate::math::{Mat4, Quat, Transform, Vec3};
 
 /// Where a camera key looks: a world target point and an up hint, metres.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,7 +104,7 @@ impl Keyframes {
             .as_ref()
             .and_then(|aims| {
                 let (p, q) = (aims[i - 1], aims[i]);
-                look_at(translate, p.target.lerp(q.target, s), p.up.lerp(q.up, s))
+                crate::camera::Camera::look_at_rotation(translate, p.target.lerp(q.target, s), p.up.lerp(q.up, s))
             })
             .map_or(slerped, |r| {
                 let r = Quat::from_mat3(&r).normalize();
@@ -127,16 +127,10 @@ impl Keyframes {
     }
 }
 
-/// Camera-to-world rotation (OpenCV axes: x right, y down, z forward) looking from
-/// `position` at `target` with the up hint `up`; `None` when degenerate. The same as
-/// [`crate::camera::Camera::look_at_rotation`].
-fn look_at(position: Vec3, target: Vec3, up: Vec3) -> Option<Mat3> {
-    crate::camera::Camera::look_at_rotation(position, target, up)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Mat3;
 
     fn key(t: f64, x: f32, yaw_deg: f32) -> Key {
         Key {
@@ -170,7 +164,7 @@ mod tests {
         let up = Vec3::Y;
         let key_at = |t: f64, x: f32| {
             let p = Vec3::new(x, 0.0, 4.0);
-            let r = look_at(p, target, up).unwrap();
+            let r = crate::camera::Camera::look_at_rotation(p, target, up).unwrap();
             Key {
                 time_s: t,
                 translate: p,

@@ -243,6 +243,33 @@ impl Camera {
         }
     }
 
+    /// What `at` gives at the time of the row it lands on, for the truth of frame time
+    /// `frame_time_s`: `at(t)` returns its value and the row (pixels) it lands on at `t`, or
+    /// `None` when it lands on none. Starting from `first_row`, `t = frame_time_s +
+    /// row_time_offset_s(row)` is refined by fixed-point iteration (a contraction while the
+    /// image moves less than a row per row readout) until the row moves by less than 1e-6 px,
+    /// at most 16 steps after the first call. Without truth per row, `at` is called once, at
+    /// `frame_time_s`.
+    pub fn at_own_row_time<T>(
+        &self,
+        frame_time_s: f64,
+        first_row: f64,
+        mut at: impl FnMut(f64) -> (T, Option<f64>),
+    ) -> T {
+        let mut row = first_row;
+        let mut steps = 0;
+        loop {
+            let (value, landed) = at(frame_time_s + self.row_time_offset_s(row));
+            match landed {
+                Some(next) if self.truth_per_row && steps < 16 && next.is_finite() && (next - row).abs() >= 1e-6 => {
+                    row = next;
+                    steps += 1;
+                }
+                _ => return value,
+            }
+        }
+    }
+
     /// The time of a sample of `row` in frame time `frame_time_s` with exposure `shutter_s`,
     /// `u` in [0, 1) placing it uniformly within the row's exposure interval.
     #[inline]

@@ -275,18 +275,14 @@ impl Truth {
                 amodal_px[i as usize] += 1;
             }
         }
-        let to_camera = |y: u32| camera.pose_at(row_time(y)).1.transpose();
-        let normal_camera = if camera.truth_per_row {
-            let rows: Vec<_> = (0..h).map(to_camera).collect();
-            pixels
-                .iter()
-                .enumerate()
-                .map(|(i, p)| rows[i / w as usize] * p.normal)
-                .collect()
-        } else {
-            let to_camera = to_camera(0);
-            pixels.iter().map(|p| to_camera * p.normal).collect()
-        };
+        // World -> camera rotation of each row at the time it shows (one time for all rows
+        // unless the truth is per row).
+        let to_camera: Vec<_> = (0..h).map(|y| camera.pose_at(row_time(y)).1.transpose()).collect();
+        let normal_camera = pixels
+            .iter()
+            .enumerate()
+            .map(|(i, p)| to_camera[i / w as usize] * p.normal)
+            .collect();
         Truth {
             width: w,
             height: h,
@@ -362,8 +358,8 @@ impl Truth {
 
 /// [`pixel_motion`] into the rolling-shutter image of frame time `frame_time_s`: the point is
 /// carried to the time at which the row it lands on is exposed, `frame_time_s +
-/// camera.row_time_offset_s(row)`, by fixed-point iteration from the pixel's own row (at most
-/// 16 steps, stopping when the row moves by less than 1e-6 px).
+/// camera.row_time_offset_s(row)`, by fixed-point iteration from the pixel's own row
+/// ([`Camera::at_own_row_time`]).
 pub fn pixel_motion_rolling(
     scene: &Scene,
     world: &World,
@@ -372,31 +368,10 @@ pub fn pixel_motion_rolling(
     pixel: Vec2,
     frame_time_s: f64,
 ) -> (Vec2, Vec3, u32) {
-    let mut row = pixel.y as f64;
-    let mut out = pixel_motion(
-        scene,
-        world,
-        camera,
-        seen,
-        pixel,
-        frame_time_s + camera.row_time_offset_s(row),
-    );
-    for _ in 0..16 {
-        let next = pixel.y as f64 + out.0.y as f64;
-        if !next.is_finite() || (next - row).abs() < 1e-6 {
-            break;
-        }
-        row = next;
-        out = pixel_motion(
-            scene,
-            world,
-            camera,
-            seen,
-            pixel,
-            frame_time_s + camera.row_time_offset_s(row),
-        );
-    }
-    out
+    camera.at_own_row_time(frame_time_s, pixel.y as f64, |t| {
+        let out = pixel_motion(scene, world, camera, seen, pixel, t);
+        (out, Some(pixel.y as f64 + out.0.y as f64))
+    })
 }
 
 /// Where the point an anchor names is at `time_s`: a world point, or a direction.

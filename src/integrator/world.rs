@@ -6,7 +6,7 @@
 //! linear list of them made every ray visit every moving instance (and the labels, with a
 //! visibility ray per keypoint, quadratic in their number). Static objects share one BVH.
 
-use crate::accel::{Bvh, Hit};
+use crate::accel::{Bvh, Hit, positive_zeros};
 use crate::math::Vec3A;
 use crate::math::{Transform, Vec3};
 use crate::motion::Keyframes;
@@ -54,12 +54,6 @@ fn swept_bounds(scene: &Scene, range: std::ops::Range<u32>, motion: &Keyframes) 
         b.extend(Vec3A::from(k.translate + Vec3::splat(r)));
     }
     b
-}
-
-/// `dir` with -0.0 components made +0.0 (obvhs misses rays with negative zeros).
-#[inline(always)]
-fn obvhs_ray(origin: Vec3, dir: Vec3, t_max: f32) -> Ray {
-    Ray::new(Vec3A::from(origin), Vec3A::from(dir + Vec3::ZERO), 0.0, t_max)
 }
 
 /// A hit, with the object-to-world transform at the ray's time for a moving instance.
@@ -117,7 +111,8 @@ impl<'a> World<'a> {
             }
             Some(tlas) => {
                 let mut stop = false;
-                tlas.ray_traverse(obvhs_ray(origin, dir, t_max), &mut RayHit::none(), |ray, id| {
+                let ray = Ray::new(Vec3A::from(origin), positive_zeros(dir), 0.0, t_max);
+                tlas.ray_traverse(ray, &mut RayHit::none(), |ray, id| {
                     if stop {
                         return f32::INFINITY;
                     }

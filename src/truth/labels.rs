@@ -202,26 +202,15 @@ fn homography(
 /// Where the point `local` of instance `i` (in the space its triangles are stored in) appears
 /// in the image of frame time `time_s`: `(pixel, world point, time)`. With truth per row the
 /// time is that of the row the point lands on, `time_s + camera.row_time_offset_s(v)`, by
-/// fixed-point iteration (at most 16 steps, to 1e-6 px); else `time_s`.
+/// fixed-point iteration from the centre row, whose offset is 0 ([`Camera::at_own_row_time`]);
+/// else `time_s`.
 fn project_local(scene: &Scene, camera: &Camera, i: usize, local: Vec3, time_s: f64) -> (Option<Vec2>, Vec3, f64) {
-    let at = |t: f64| {
+    let centre_row = (camera.height as f64 - 1.0) * 0.5;
+    camera.at_own_row_time(time_s, centre_row, |t| {
         let p = object_transform(scene, i, t).point(local);
-        (camera.project_at(p, t), p, t)
-    };
-    let mut out = at(time_s);
-    if camera.truth_per_row {
-        let mut row = f64::NAN;
-        for _ in 0..16 {
-            let Some(q) = out.0 else { break };
-            let next = q.y as f64;
-            if (next - row).abs() < 1e-6 {
-                break;
-            }
-            row = next;
-            out = at(time_s + camera.row_time_offset_s(row));
-        }
-    }
-    out
+        let pixel = camera.project_at(p, t);
+        ((pixel, p, t), pixel.map(|q| q.y as f64))
+    })
 }
 
 /// Extent of the instance's projected triangles at `time_s` (with truth per row, each vertex
