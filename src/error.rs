@@ -31,8 +31,39 @@ pub enum Error {
         source: std::io::Error,
     },
     /// A failure while running (encoding an image, a worker pool, ...).
+    /// Deprecated: being replaced by the typed variants below (issue 13).
     #[error("{0}")]
     Runtime(String),
+    /// A file that exists but is not what it should be: a malformed EXR, PNG, `.flo`, JSON
+    /// or manifest. Displayed as `path: message`.
+    #[error("{}: {message}", path.display())]
+    Format {
+        /// The file (or, for an in-memory buffer, what it was meant to be, e.g. `labels.json`).
+        path: PathBuf,
+        /// What is wrong with it, e.g. `cannot read EXR: unexpected end of file`.
+        message: String,
+    },
+    /// Data that could not be encoded or written in a file's format (an EXR or PNG encoder,
+    /// a JSON serialiser, a plot). Displayed as `path: message`.
+    #[error("{}: {message}", path.display())]
+    Encode {
+        /// The file being written (or its name, e.g. `camera.json`).
+        path: PathBuf,
+        /// What failed, e.g. `cannot encode PNG: ...`.
+        message: String,
+    },
+    /// A dataset or frame folder that lacks what camsim needs (a truth channel, a frame's
+    /// file), fails verification, or is held by another run. Displayed as `path: message`.
+    #[error("{}: {message}", path.display())]
+    Dataset {
+        /// The dataset, frame folder or file concerned.
+        path: PathBuf,
+        /// What is missing or wrong.
+        message: String,
+    },
+    /// The worker thread pool could not be started; carries the system's reason.
+    #[error("cannot start worker threads: {0}")]
+    Threads(String),
 }
 
 /// Result alias over [`Error`].
@@ -44,7 +75,12 @@ impl Error {
         match self {
             Error::Input { .. } | Error::Usage(_) => 2,
             Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => 2,
-            Error::Io { .. } | Error::Runtime(_) => 1,
+            Error::Io { .. }
+            | Error::Runtime(_)
+            | Error::Format { .. }
+            | Error::Encode { .. }
+            | Error::Dataset { .. }
+            | Error::Threads(_) => 1,
         }
     }
 

@@ -51,6 +51,7 @@ pub mod material;
 pub mod math;
 pub mod metrics;
 pub mod motion;
+pub mod progress;
 pub mod report;
 pub mod sampler;
 pub mod scene;
