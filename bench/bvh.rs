@@ -7,6 +7,7 @@
 
 use camsim::accel::Bvh;
 use camsim::math::{Frame, Quat, Transform, Vec2, Vec3, square_to_cosine_hemisphere};
+use camsim::random::RandomStream;
 use camsim::scene::mesh::TriMesh;
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use obvhs::triangle::Triangle;
@@ -18,22 +19,21 @@ const IMAGE: u32 = 256;
 /// Rays per traversal iteration (primary: the full IMAGE x IMAGE grid; diffuse: as many).
 const RAYS: usize = (IMAGE * IMAGE) as usize;
 
-/// splitmix64, fixed seed: the same scene and rays in every run.
-struct Rng(u64);
+/// camsim's random stream with a fixed seed: the same scene and rays in every run.
+struct Rng(RandomStream);
 
 impl Rng {
+    fn new(seed: u64) -> Self {
+        Rng(RandomStream::seeded(seed))
+    }
     fn next_f32(&mut self) -> f32 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+        self.0.next_f32()
     }
 }
 
 /// The ~1M-triangle scene as obvhs triangles.
 fn scene_triangles() -> Vec<Triangle> {
-    let mut rng = Rng(0xb5);
+    let mut rng = Rng::new(0xb5);
     let sphere = TriMesh::sphere(1.0, 64, 32);
     let mut mesh = TriMesh::plane(Vec2::splat(40.0)).transformed(&Transform::from_trs(
         Vec3::new(8.0, -0.6, 8.0),
@@ -82,7 +82,7 @@ fn primary_rays() -> Vec<(Vec3, Vec3)> {
 /// RAYS diffuse rays: from the first hits of the primary rays (cycled), offset along the
 /// geometric normal towards the camera side, cosine-distributed about that normal.
 fn diffuse_rays(bvh: &Bvh, tris: &[Triangle], primary: &[(Vec3, Vec3)]) -> Vec<(Vec3, Vec3)> {
-    let mut rng = Rng(0xd1f);
+    let mut rng = Rng::new(0xd1f);
     let hits: Vec<(Vec3, Vec3)> = primary
         .iter()
         .filter_map(|&(o, d)| {

@@ -16,10 +16,12 @@ use std::time::Duration;
 const WIDTH: u32 = 512;
 const HEIGHT: u32 = 512;
 
-/// The thin lens of the thin-lens cases: f/2.8, focused on the box (3.9 m away).
+/// The f-number of the thin-lens cases (the frame's exposure setting, passed per ray).
+const F_NUMBER: f64 = 2.8;
+
+/// The thin lens of the thin-lens cases: focused on the box (3.9 m away).
 fn thin_lens(aperture: ApertureShape) -> ThinLens {
     ThinLens {
-        f_number: 2.8,
         focus_distance_m: 3.9,
         aperture,
     }
@@ -83,7 +85,7 @@ fn ray_generation(c: &mut Criterion) {
     };
     let through_lens = |cam: &Camera| {
         for (&p, &u) in pixels.iter().zip(&lens) {
-            black_box(cam.sample_ray(black_box(p), black_box(u)));
+            black_box(cam.sample_ray(black_box(p), black_box(u), black_box(F_NUMBER)));
         }
     };
     g.bench_function("pinhole/generate_ray", |b| b.iter(|| chief(&pinhole)));

@@ -6,7 +6,7 @@
 //! issue's budget is 1.3x (Mitsuba's AOV integrator costs about 3x). See bench/README.md.
 
 use camsim::accel::Bvh;
-use camsim::dataset::bundle::FrameTruth;
+use camsim::frame::truth::FrameTruth;
 use camsim::integrator::path::PathTracer;
 use camsim::integrator::world::World;
 use camsim::scene::RenderSettings;

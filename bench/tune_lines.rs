@@ -95,7 +95,7 @@ const GAPS: [Option<f32>; 3] = [None, Some(3.0), Some(6.0)];
 /// A dataset's frames, loaded once: `(grey image, truth segments)`.
 struct Set {
     name: String,
-    frames: Vec<(camsim::vision::gray::GrayImage, Vec<[f64; 4]>)>,
+    frames: Vec<(camsim::vision::gray::GrayImage, Vec<camsim::metrics::lines::Segment>)>,
 }
 
 fn load(dir: &str) -> Set {

@@ -12,7 +12,7 @@ use std::time::Instant;
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-use camsim::vision::fit::Homography;
+use camsim::geometry::Homography;
 use camsim::vision::gray::{Border, GrayImage};
 use camsim::vision::{canny, filter, harris, hough, matching, median, ransac, sift, template};
 
@@ -121,7 +121,7 @@ fn main() {
     let ho = harris::HarrisOptions::default();
     ops.push((
         "harris",
-        median_seconds("harris", runs, &mut || keep(harris::detect_corners(&image, &ho))),
+        median_seconds("harris", runs, &mut || keep(harris::detect_keypoints(&image, &ho))),
     ));
     let so = sift::SiftOptions::default();
     ops.push((
@@ -140,8 +140,8 @@ fn main() {
     let pairs: Vec<ransac::PointMatch> = matching::match_descriptors(&da, &db, &mo)
         .iter()
         .map(|m| ransac::PointMatch {
-            src: (fa[m.query].keypoint.x as f64, fa[m.query].keypoint.y as f64),
-            dst: (fb[m.train].keypoint.x as f64, fb[m.train].keypoint.y as f64),
+            src: fa[m.query].keypoint.position_px.as_dvec2(),
+            dst: fb[m.train].keypoint.position_px.as_dvec2(),
         })
         .collect();
     let ro = ransac::RansacOptions::default();

@@ -11,9 +11,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+echo "== the library alone: no clap, indicatif or mimalloc without the default \`cli\` feature"
+if cargo tree --no-default-features -e normal --prefix none | grep -E '^(clap|indicatif|mimalloc) '; then
+    echo "error: the library without the cli feature depends on the above" >&2
+    exit 1
+fi
+cargo build --profile ci --lib --no-default-features
+
 echo "== cargo test (profile ci)"
 cargo test --profile ci --all-targets --no-fail-fast
-# Benches are compiled by --all-targets but only run by `cargo bench`.
+# --all-targets also builds examples/ (checked to compile; run them with `cargo run
+# --release --example NAME`) and benches (only run by `cargo bench`).
 
 if [[ "${CAMSIM_SKIP_PYTHON:-0}" == "1" ]]; then
     echo "== Python checks skipped (CAMSIM_SKIP_PYTHON=1)"

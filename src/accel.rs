@@ -277,9 +277,9 @@ pub fn build_cwbvh(tris: &[ObvhsTriangle]) -> (CwBvh, BuildReport) {
             let lo = t.v0.as_dvec3().min(t.v1.as_dvec3()).min(t.v2.as_dvec3()) * scale;
             let hi = t.v0.as_dvec3().max(t.v1.as_dvec3()).max(t.v2.as_dvec3()) * scale;
             let pad = 1e-5 * (hi - lo).max_element() + floor;
-            let mut h = splitmix64(i as u64);
+            let mut h = crate::random::splitmix64(i as u64);
             let mut jitter = || {
-                h = splitmix64(h);
+                h = crate::random::splitmix64(h);
                 pad * (0.5 + 0.5 * (h >> 11) as f64 / (1u64 << 53) as f64)
             };
             let lo = glam::DVec3::new(lo.x - jitter(), lo.y - jitter(), lo.z - jitter());
@@ -396,15 +396,6 @@ pub fn median_bvh2(boxes: &[Aabb]) -> Bvh2 {
         max_depth: obvhs::bvh2::DEFAULT_MAX_STACK_DEPTH.max(depth + 1),
         ..Bvh2::default()
     }
-}
-
-/// SplitMix64 (Steele, Lea and Flood 2014): a well-mixed 64-bit hash of `x`.
-#[inline]
-fn splitmix64(x: u64) -> u64 {
-    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 /// `dir` with every -0.0 component turned into +0.0. obvhs 0.4's CWBVH traversal misses

@@ -3,8 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-/// Every failure camsim reports. [`Error::exit_code`] maps each to the CLI's exit code:
-/// 2 for bad input or usage, 1 for runtime failures.
+/// Every failure camsim reports. The command line maps each to its exit code: 2 for bad input
+/// or usage (`Input`, `Usage`, an `Io` error for a path that does not exist), 1 for runtime
+/// failures (every other variant).
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A problem in a scene (or other input) file, located at `line:column` (1-based).
@@ -30,10 +31,6 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
-    /// A failure while running (encoding an image, a worker pool, ...).
-    /// Deprecated: being replaced by the typed variants below (issue 13).
-    #[error("{0}")]
-    Runtime(String),
     /// A file that exists but is not what it should be: a malformed EXR, PNG, `.flo`, JSON
     /// or manifest. Displayed as `path: message`.
     #[error("{}: {message}", path.display())]
@@ -70,20 +67,6 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
-    /// The process exit code for this error: 2 for bad input or usage, 1 for runtime failures.
-    pub fn exit_code(&self) -> i32 {
-        match self {
-            Error::Input { .. } | Error::Usage(_) => 2,
-            Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => 2,
-            Error::Io { .. }
-            | Error::Runtime(_)
-            | Error::Format { .. }
-            | Error::Encode { .. }
-            | Error::Dataset { .. }
-            | Error::Threads(_) => 1,
-        }
-    }
-
     /// An I/O error on `path`.
     pub fn io(path: impl AsRef<Path>, source: std::io::Error) -> Self {
         Error::Io {

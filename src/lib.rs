@@ -30,19 +30,45 @@
 //! `scene::load(path) -> Scene` -> `accel::Bvh::build(&scene.geometry)` ->
 //! `camera.generate_ray(pixel)` -> `integrator::path::PathTracer::render(...) -> Film`
 //! (scene radiance in nits, with per-pixel variance) -> `image::io` (EXR, PNG); beside it
-//! `integrator::truth` -> `dataset::bundle` (the frame's truth files). Then
+//! `integrator::truth` -> `frame::bundle` (the frame's truth files). Then
 //! `vision::gray::GrayImage::from_rgb8(image.png)` -> `vision::*` (detections) ->
 //! `metrics::*(detections, truth)` -> `eval::report` (JSON, Markdown, plots, overlays).
+//!
+//! ## Use as a library
+//!
+//! Everything the `camsim` command does is a library call; the command line itself (clap,
+//! progress bars) is behind the default `cli` feature, so `default-features = false` gives
+//! the library alone. The main types are re-exported here. Render a scene to arrays:
+//!
+//! ```no_run
+//! use camsim::{Scene, accel::Bvh};
+//!
+//! let mut scene: Scene = camsim::scene::load("scenes/cornell.toml".as_ref())?;
+//! scene.camera = scene.camera.with_resolution(128, 96); // same lens, fewer pixels
+//! let bvh = Bvh::build(&scene.geometry);
+//! let frame = camsim::render_frame(&scene, &bvh, &camsim::progress::Silent);
+//! // Scene radiance in nits (linear Rec.709 RGB), row-major, row 0 at the top.
+//! let nits: Vec<f32> = frame.film.radiance.iter().map(|&p| camsim::math::luminance(p)).collect();
+//! println!("{} x {} pixels, f/{}", frame.film.width, frame.film.height, frame.imaging.settings.f_number);
+//! # let _ = nits;
+//! # Ok::<(), camsim::Error>(())
+//! ```
+//!
+//! `examples/` holds three short programs: `render_in_memory` (the above), `labelled_frame`
+//! (one frame with its ground truth: depth, instance ids, motion, boxes) and `score_corners`
+//! (a detector scored against that truth with [`metrics`]).
+
+#![warn(missing_docs)]
 
 pub mod accel;
 pub mod camera;
-pub mod cli;
 pub mod dataset;
 pub mod error;
 pub mod eval;
 pub mod export;
 pub mod film;
 pub mod frame;
+pub mod geometry;
 pub mod image;
 pub mod input;
 pub mod integrator;
@@ -52,11 +78,20 @@ pub mod math;
 pub mod metrics;
 pub mod motion;
 pub mod progress;
+pub mod random;
 pub mod report;
-pub mod sampler;
 pub mod scene;
 pub mod sensor;
 pub mod truth;
 pub mod vision;
 
+pub use camera::Camera;
+pub use dataset::run::{GenerateOptions, GenerateReport, generate};
+pub use dataset::spec::DatasetSpec;
 pub use error::{Error, Result};
+pub use eval::{EvalOptions, Task, run as evaluate};
+pub use frame::truth::FrameTruth;
+pub use frame::{Frame, render_frame, render_frame_at};
+pub use progress::Progress;
+pub use scene::Scene;
+pub use sensor::SensorConfig;

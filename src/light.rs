@@ -14,21 +14,39 @@ use std::f32::consts::PI;
 #[derive(Clone, Debug, PartialEq)]
 pub enum Light {
     /// Isotropic point source; `intensity` in luminance-scaled RGB candela.
-    Point { position: Vec3, intensity: Vec3 },
+    Point {
+        /// Position, metres (world).
+        position: Vec3,
+        /// Luminance-scaled RGB intensity, candela.
+        intensity: Vec3,
+    },
     /// Spot light aimed along `axis` (unit), full `intensity` inside `cos_inner`, falling off
     /// linearly in angle to zero at `cos_outer` (Mitsuba 3's `spot` profile).
     Spot {
+        /// Position, metres (world).
         position: Vec3,
+        /// Unit direction the spot points along (world).
         axis: Vec3,
+        /// Luminance-scaled RGB intensity on the axis, candela.
         intensity: Vec3,
+        /// Cosine of the half-angle of full intensity.
         cos_inner: f32,
+        /// Cosine of the half-angle where the intensity reaches zero.
         cos_outer: f32,
     },
     /// Distant light travelling along `direction` (unit) with `irradiance` (RGB lux) on a
     /// surface facing it.
-    Sun { direction: Vec3, irradiance: Vec3 },
+    Sun {
+        /// Unit direction the light travels along (world), from the sun towards the scene.
+        direction: Vec3,
+        /// Luminance-scaled RGB illuminance on a surface facing the sun, lux.
+        irradiance: Vec3,
+    },
     /// Constant environment of `radiance` (RGB nits) from every direction.
-    Environment { radiance: Vec3 },
+    Environment {
+        /// Luminance-scaled RGB radiance, nits.
+        radiance: Vec3,
+    },
 }
 
 /// One emitting triangle of an area light or an emissive mesh, in world space.
@@ -80,7 +98,7 @@ pub struct LightSample {
     pub is_delta: bool,
     /// Where the shadow ray ends, metres: the position of a point or spot light, or the
     /// sampled point of an emitter pushed off its triangle towards the shading point by the
-    /// triangle's error bound (`integrator::surface::triangle_offset`). Unused (zero) for the
+    /// triangle's error bound ([`crate::math::ray_offset::triangle_offset`]). Unused (zero) for the
     /// sun and the environment, whose shadow rays are unbounded along `wi`.
     pub target: Vec3,
 }
@@ -213,14 +231,14 @@ impl EmissiveTriangle {
             return None;
         }
         let pdf = dist2 / (cos_light.abs() * self.area);
-        let offset = crate::integrator::surface::triangle_offset(self.p0, self.p0 + self.e1, self.p0 + self.e2);
+        let offset = crate::math::ray_offset::triangle_offset(self.p0, self.p0 + self.e1, self.p0 + self.e2);
         Some(LightSample {
             wi,
             distance: dist,
             li,
             pdf,
             is_delta: false,
-            target: crate::integrator::surface::offset_point(q, self.normal, offset, -wi),
+            target: crate::math::ray_offset::offset_point(q, self.normal, offset, -wi),
         })
     }
 

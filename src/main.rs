@@ -1,4 +1,7 @@
-//! The `camsim` command line: parses arguments (clap) and hands over to `camsim::cli`.
+//! The `camsim` command line: parses arguments (clap) and runs the library ([`camsim`]).
+//! Built with the default `cli` feature.
+
+mod cli;
 
 /// mimalloc rather than the system allocator: glibc gives the megabyte-sized image buffers
 /// back to the kernel on free and faults them in again on the next allocation. On the
@@ -9,5 +12,5 @@
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn main() {
-    std::process::exit(camsim::cli::main());
+    std::process::exit(cli::main());
 }

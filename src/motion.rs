@@ -8,7 +8,18 @@
 //! position towards the interpolated target, so the camera keeps looking at the (moving)
 //! target at every time, not only on its keys (a slerp of the key rotations does not).
 
-use crate::math::{Mat4, Quat, Transform, Vec3};
+use crate::math::{Mat3, Mat4, Quat, Transform, Vec3};
+
+/// Camera-to-world rotation (OpenCV camera axes: x right, y down, z forward) of a camera at
+/// `position` looking towards `target`, with `up` as the world up hint (not necessarily unit):
+/// `z = normalise(target - position)`, `x = normalise(z x up)`, `y = z x x`. `None` when the
+/// view direction is zero or parallel to `up`.
+pub fn look_at_rotation(position: Vec3, target: Vec3, up: Vec3) -> Option<Mat3> {
+    let z = (target - position).try_normalize()?;
+    let x = z.cross(up).try_normalize()?;
+    let y = z.cross(x);
+    Some(Mat3::from_cols(x, y, z))
+}
 
 /// Where a camera key looks: a world target point and an up hint, metres.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,7 +115,7 @@ impl Keyframes {
             .as_ref()
             .and_then(|aims| {
                 let (p, q) = (aims[i - 1], aims[i]);
-                crate::camera::Camera::look_at_rotation(translate, p.target.lerp(q.target, s), p.up.lerp(q.up, s))
+                look_at_rotation(translate, p.target.lerp(q.target, s), p.up.lerp(q.up, s))
             })
             .map_or(slerped, |r| {
                 let r = Quat::from_mat3(&r).normalize();
@@ -130,7 +141,6 @@ impl Keyframes {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::Mat3;
 
     fn key(t: f64, x: f32, yaw_deg: f32) -> Key {
         Key {
@@ -164,7 +174,7 @@ mod tests {
         let up = Vec3::Y;
         let key_at = |t: f64, x: f32| {
             let p = Vec3::new(x, 0.0, 4.0);
-            let r = crate::camera::Camera::look_at_rotation(p, target, up).unwrap();
+            let r = look_at_rotation(p, target, up).unwrap();
             Key {
                 time_s: t,
                 translate: p,
@@ -200,6 +210,14 @@ mod tests {
                 .with_aims(vec![(1.0, aim)])
                 .is_none()
         );
+    }
+
+    #[test]
+    fn look_at_axes_follow_opencv() {
+        let r = look_at_rotation(Vec3::ZERO, -Vec3::Z, Vec3::Y).unwrap();
+        assert!((r.x_axis - Vec3::X).length() < 1e-6, "x right");
+        assert!((r.y_axis + Vec3::Y).length() < 1e-6, "y down");
+        assert!((r.z_axis + Vec3::Z).length() < 1e-6, "z forward");
     }
 
     #[test]

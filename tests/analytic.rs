@@ -4,7 +4,7 @@
 use camsim::accel::Bvh;
 use camsim::integrator::path::PathTracer;
 use camsim::math::{Vec2, Vec3};
-use camsim::sampler::PixelSampler;
+use camsim::random::RandomStream;
 use camsim::scene::{Scene, load_str};
 use std::f32::consts::PI;
 use std::path::Path;
@@ -37,7 +37,7 @@ fn centre_sample(scene: &Scene, x: u32, y: u32) -> (Vec3, Vec3) {
     let tracer = PathTracer::new(scene, &bvh, 2);
     let (o, d) = scene.camera.generate_ray(Vec2::new(x as f32, y as f32));
     let hit = bvh.intersect(o, d, f32::INFINITY).expect("the plane fills the view");
-    let mut sampler = PixelSampler::new(0, y * scene.camera.width + x, 0);
+    let mut sampler = RandomStream::pixel(0, y * scene.camera.width + x, 0);
     (tracer.li(o, d, 0.0, &mut sampler), o + d * hit.t)
 }
 

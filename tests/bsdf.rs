@@ -16,36 +16,25 @@
 use camsim::material::ggx::Ggx;
 use camsim::material::{Bsdf, BsdfSample};
 use camsim::math::*;
+use camsim::random::{RandomStream, mix64};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 // ---------------------------------------------------------------------------------------
-// Random numbers: SplitMix64 (Steele, Lea and Flood, "Fast Splittable Pseudorandom Number
-// Generators", OOPSLA 2014).
+// Random numbers: camsim's stream (camsim::random: SplitMix64 of Steele, Lea and Flood, "Fast
+// Splittable Pseudorandom Number Generators", OOPSLA 2014).
 
-struct Rng(u64);
-
-/// SplitMix64's output function (a bijective 64-bit mixer).
-fn mix64(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+struct Rng(RandomStream);
 
 impl Rng {
-    /// The state starts at a hash of `seed`, so nearby seeds give unrelated, non-overlapping
+    /// The stream starts at a hash of `seed`, so nearby seeds give unrelated, non-overlapping
     /// (for these test lengths) stretches of the single 2^64-periodic sequence.
     fn new(seed: u64) -> Self {
-        Rng(mix64(seed ^ 0x2545_F491_4F6C_DD1D))
-    }
-
-    fn next_u32(&mut self) -> u32 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        (mix64(self.0) >> 32) as u32
+        Rng(RandomStream::seeded(mix64(seed ^ 0x2545_F491_4F6C_DD1D)))
     }
 
     /// Uniform in [0, 1) with 24 random bits.
     fn next_f32(&mut self) -> f32 {
-        (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
+        self.0.next_f32()
     }
 
     fn next_vec2(&mut self) -> Vec2 {

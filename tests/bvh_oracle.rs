@@ -37,6 +37,7 @@
 
 use camsim::accel::Bvh;
 use camsim::math::{Quat, Transform, Vec2, Vec3};
+use camsim::random::RandomStream;
 use camsim::scene::mesh::TriMesh;
 use glam::DVec3;
 use obvhs::triangle::Triangle as ObvhsTriangle;
@@ -54,21 +55,21 @@ const NEAR: f64 = 2e-4;
 const OCC_MARGIN: f64 = 1e-3;
 
 // ---------------------------------------------------------------------------------------
-// Random numbers: splitmix64 with a fixed seed per test.
+// Random numbers: camsim's stream with a fixed seed per test.
 
-struct Rng(u64);
+struct Rng(RandomStream);
 
 impl Rng {
+    /// The stream of `seed` (the sequence of sequential SplitMix64 started at `seed`).
+    fn new(seed: u64) -> Self {
+        Rng(RandomStream::seeded(seed))
+    }
     fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform in [0, 1).
     fn f32(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
+        self.0.next_f32()
     }
     fn range(&mut self, lo: f32, hi: f32) -> f32 {
         lo + (hi - lo) * self.f32()
@@ -472,7 +473,7 @@ fn aimed_ray(rng: &mut Rng, tris: &[[Vec3; 3]], near: f32, far: f32) -> (Vec3, V
 
 #[test]
 fn random_soup_in_unit_cube() {
-    let mut rng = Rng(0x5eed_0001);
+    let mut rng = Rng::new(0x5eed_0001);
     let mut tris = Vec::new();
     for i in 0..2000 {
         let v0 = rng.in_box(Vec3::ZERO, Vec3::ONE);
@@ -501,7 +502,7 @@ fn rays_starting_on_soup_triangles() {
     // Origins on a triangle (rounded to f32, so a hair above or below its plane): the self
     // hit at t ~ 0 is marginal, so every ray is ambiguous; the weak check still requires the
     // BVH to report either that self hit or the next definite one, never to skip past it.
-    let mut rng = Rng(0x5eed_0002);
+    let mut rng = Rng::new(0x5eed_0002);
     let tris: Vec<[Vec3; 3]> = (0..500)
         .map(|_| {
             let v0 = rng.in_box(Vec3::ZERO, Vec3::ONE);
@@ -522,7 +523,7 @@ fn rays_starting_on_soup_triangles() {
 
 #[test]
 fn tessellated_sphere_inside_and_outside() {
-    let mut rng = Rng(0x5eed_0003);
+    let mut rng = Rng::new(0x5eed_0003);
     let centre = Vec3::new(0.3, -0.2, 0.1);
     let m = TriMesh::sphere(1.0, 48, 24).transformed(&transform(centre, Vec3::new(10.0, 20.0, 30.0), Vec3::ONE));
     let tris = mesh_triangles(&m);
@@ -544,7 +545,7 @@ fn tessellated_sphere_inside_and_outside() {
 
 #[test]
 fn closed_box_and_cylinder() {
-    let mut rng = Rng(0x5eed_0004);
+    let mut rng = Rng::new(0x5eed_0004);
     let mut m = TriMesh::cuboid(Vec3::new(1.0, 2.0, 0.5));
     m.append(&TriMesh::cuboid(Vec3::splat(0.7)).transformed(&transform(
         Vec3::new(2.0, 0.0, 0.0),
@@ -589,7 +590,7 @@ fn closed_box_and_cylinder() {
 fn nearly_coplanar_overlapping_triangles() {
     // 300 large triangles covering about the same square, at heights within 1e-3 of each
     // other and tilted by up to ~1e-3: many near-ties (accepted when within the t tolerance).
-    let mut rng = Rng(0x5eed_0005);
+    let mut rng = Rng::new(0x5eed_0005);
     let tris: Vec<[Vec3; 3]> = (0..300)
         .map(|_| {
             let lower_left = rng.coin();
@@ -619,7 +620,7 @@ fn nearly_coplanar_overlapping_triangles() {
 #[test]
 fn long_thin_slivers() {
     // Slivers of length ~1 and width 1e-3..1e-2 (aspect 100..1000) in all orientations.
-    let mut rng = Rng(0x5eed_0006);
+    let mut rng = Rng::new(0x5eed_0006);
     let tris: Vec<[Vec3; 3]> = (0..1000)
         .map(|_| {
             let a = rng.in_box(Vec3::ZERO, Vec3::ONE);
@@ -688,7 +689,7 @@ fn signed_zero_axis_dirs() -> Vec<Vec3> {
 
 #[test]
 fn axis_aligned_triangles_and_axis_aligned_rays() {
-    let mut rng = Rng(0x5eed_0007);
+    let mut rng = Rng::new(0x5eed_0007);
     let tris = axis_aligned_squares();
     let dirs = signed_zero_axis_dirs();
     let mut rays = Vec::new();
@@ -724,7 +725,7 @@ fn axis_aligned_rays_starting_on_triangle_planes() {
     // the triangles there: det = 0, no hit on them, the ray must find what lies beyond), and
     // directions off the plane (a self hit at exactly t = 0 where the origin is on a square:
     // marginal; where the origin lies on the plane outside every square: unambiguous).
-    let mut rng = Rng(0x5eed_0008);
+    let mut rng = Rng::new(0x5eed_0008);
     let tris = axis_aligned_squares();
     let dirs = signed_zero_axis_dirs();
     let mut rays = Vec::new();
@@ -741,7 +742,7 @@ fn axis_aligned_rays_starting_on_triangle_planes() {
 fn huge_and_tiny_triangles_mixed() {
     // Triangles of 2 km (a ground and two walls) with 1 mm .. 1 cm ones floating 0.1 m .. 1 m
     // above the ground, hit from 0.1 m .. 10 m.
-    let mut rng = Rng(0x5eed_0009);
+    let mut rng = Rng::new(0x5eed_0009);
     let mut tris = vec![
         [
             Vec3::new(-1000.0, 0.0, -1000.0),
@@ -792,7 +793,7 @@ fn cornell_box_scene() {
     let tris: Vec<[Vec3; 3]> = (0..g.triangles.len()).map(|i| g.triangle_positions(i)).collect();
     let bvh = Bvh::build(g);
     assert_eq!(bvh.len(), tris.len());
-    let mut rng = Rng(0x5eed_000a);
+    let mut rng = Rng::new(0x5eed_000a);
     let mut rays = Vec::new();
     for k in 0..10_000 {
         rays.push(if k % 2 == 0 {
@@ -856,7 +857,7 @@ fn negative_zero_directions_hit_a_floor_grid() {
     }
     let bvh = Bvh::from_triangles(&to_obvhs(&tris));
     let tris64 = to_f64(&tris);
-    let mut rng = Rng(0x5eed_000b);
+    let mut rng = Rng::new(0x5eed_000b);
     for _ in 0..200 {
         let (x, y) = (rng.range(0.01, 0.99), rng.range(0.01, 0.99));
         for (zx, zy) in [(0.0f32, 0.0f32), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0)] {

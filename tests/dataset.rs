@@ -370,6 +370,30 @@ fn every_generated_scene_loads_with_the_drawn_objects() {
     ok(&camsim(&["check", s(&out.join("sequence_000000/scene.toml"))]));
 }
 
+/// Each written `scene.toml` is the description the sequence was rendered from: it parses to
+/// the generated [`camsim::scene::desc::SceneDesc`] (every number and string equal) and loads
+/// to the same scene, so re-rendering a sequence from its file gives the same images.
+#[test]
+fn every_written_scene_file_is_the_scene_that_was_rendered() {
+    let out = reference();
+    let spec = camsim::dataset::spec::load(&out.join("dataset.toml")).unwrap_or_else(|e| panic!("{e}"));
+    for i in 0..3 {
+        let path = out.join(format!("sequence_{i:06}/scene.toml"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let generated = camsim::dataset::generate::sequence_scene(&spec, i);
+        let desc: camsim::scene::desc::SceneDesc = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(desc, generated.desc, "{}", path.display());
+        let dir = path.parent().unwrap();
+        let from_file = camsim::scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let rendered = camsim::scene::load_desc(&generated.desc, &path, dir).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(from_file.geometry, rendered.geometry);
+        assert_eq!(from_file.instances, rendered.instances);
+        assert_eq!(from_file.materials, rendered.materials);
+        assert_eq!(from_file.lights, rendered.lights);
+        assert_eq!(from_file.render, rendered.render);
+    }
+}
+
 /// Malformed dataset files: exit code 2 and `FILE:LINE:` with the key.
 #[test]
 fn bad_dataset_files_are_rejected_with_a_located_message() {
@@ -437,6 +461,6 @@ fn the_example_dataset_file_is_valid() {
     for i in 0..s.sequences {
         let g = camsim::dataset::generate::sequence_scene(&s, i);
         assert!(g.warnings.is_empty(), "{:?}", g.warnings);
-        camsim::scene::load_str(&g.toml, Path::new("scene.toml"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
+        camsim::scene::load_desc(&g.desc, Path::new("scene.toml"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
     }
 }

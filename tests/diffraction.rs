@@ -7,9 +7,10 @@
 
 use camsim::camera::diffraction::{
     KERNEL_ENERGY_TARGET, MAX_KERNEL_RADIUS_PX, PsfKernel, WAVELENGTH_B_NM, WAVELENGTH_G_NM, WAVELENGTH_R_NM,
-    airy_encircled_energy, airy_intensity, airy_kernel, bessel_j0, bessel_j1, convolve, diffract_rgb,
+    airy_encircled_energy, airy_intensity, airy_kernel, convolve, diffract_rgb,
 };
 use camsim::camera::optics;
+use camsim::camera::special::{bessel_j0, bessel_j1};
 use camsim::math::Vec3;
 use std::f64::consts::PI;
 use std::time::Instant;

@@ -203,3 +203,160 @@ fn predictions_made_of_the_truth_score_perfectly() {
         Some(8 * once["metrics"]["correct"].as_u64().unwrap())
     );
 }
+
+/// A task written outside the crate, as a contributor writes one: it records what the runner
+/// hands its hooks, so the skeleton's contract (key order, pairs of one sequence, progress,
+/// overlays, notes and files in order, missing predictions) is checked on a real dataset.
+struct Census;
+
+#[derive(Default)]
+struct CensusState {
+    frames: Vec<String>,
+    pairs: Vec<(usize, String, String)>,
+}
+
+impl camsim::eval::Task for Census {
+    type Frame = String;
+    type State = CensusState;
+
+    fn info(&self) -> camsim::eval::TaskInfo {
+        camsim::eval::TaskInfo {
+            name: "census",
+            summary: "Counts frames and pairs",
+            algorithm: "a census",
+            prediction_file: "census.txt",
+            missing_note: "frame(s) had no census.txt",
+            walk: camsim::eval::Walk::FramesAndPairs,
+        }
+    }
+
+    fn start(&self, dataset: &EvalDataset, cx: &mut camsim::eval::Context<'_>) -> camsim::error::Result<CensusState> {
+        cx.note(format!("{} frames to visit", dataset.frames.len()));
+        Ok(CensusState::default())
+    }
+
+    fn frame(
+        &self,
+        cx: &mut camsim::eval::Context<'_>,
+        state: &mut CensusState,
+        index: usize,
+        frame: &camsim::eval::dataset::EvalFrame,
+        data: &FrameData,
+    ) -> camsim::error::Result<String> {
+        assert_eq!(index, state.frames.len());
+        if let Some(path) = cx.prediction_path(&frame.key, "census.txt")
+            && !path.exists()
+        {
+            cx.missing();
+        }
+        if cx.wants_overlay(index) {
+            let o = camsim::report::overlay::Overlay::from_rgb(data.width, data.height, &data.rgb);
+            cx.save_overlay(&frame.key, &o)?;
+        }
+        state.frames.push(frame.key.clone());
+        Ok(frame.key.clone())
+    }
+
+    fn pair(
+        &self,
+        _: &mut camsim::eval::Context<'_>,
+        state: &mut CensusState,
+        index: usize,
+        (fa, _, ka): camsim::eval::dataset::Visit<'_, String>,
+        (fb, _, kb): camsim::eval::dataset::Visit<'_, String>,
+    ) -> camsim::error::Result<()> {
+        assert_eq!((&fa.key, &fb.key), (ka, kb), "each side carries what its frame kept");
+        state.pairs.push((index, ka.clone(), kb.clone()));
+        Ok(())
+    }
+
+    fn finish(
+        &self,
+        cx: &mut camsim::eval::Context<'_>,
+        state: CensusState,
+    ) -> camsim::error::Result<camsim::eval::Scores> {
+        let text = format!("{}\n", state.frames.join("\n"));
+        cx.write_file("census.txt", |path| {
+            std::fs::write(path, &text).map_err(|e| camsim::error::Error::io(path, e))
+        })?;
+        cx.note("census done");
+        Ok(camsim::eval::Scores {
+            headline: camsim::eval::report::Headline {
+                name: "pairs".into(),
+                value: 1.0,
+                count: state.pairs.len(),
+            },
+            metrics: serde_json::json!({
+                "frames": state.frames,
+                "pairs": state.pairs.iter().map(|(i, a, b)| serde_json::json!([i, a, b])).collect::<Vec<_>>(),
+            }),
+            table: vec![("pairs".into(), state.pairs.len().to_string())],
+        })
+    }
+}
+
+#[test]
+fn a_task_from_outside_the_crate_runs_through_the_runner() {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let tmp = tempfile::tempdir().unwrap();
+    let ds = tmp.path().join("ds");
+    dataset(&ds);
+    let keys: Vec<String> = EvalDataset::open(&ds)
+        .unwrap()
+        .frames
+        .into_iter()
+        .map(|f| f.key)
+        .collect();
+    assert_eq!(keys.len(), 6);
+    // Predictions for every frame but the last one.
+    let pred = tmp.path().join("pred");
+    for k in &keys[..5] {
+        std::fs::create_dir_all(pred.join(k)).unwrap();
+        std::fs::write(pred.join(k).join("census.txt"), "").unwrap();
+    }
+    let done = AtomicU64::new(0);
+    let count = |n: u64| {
+        done.fetch_add(n, Ordering::Relaxed);
+    };
+    let options = camsim::eval::EvalOptions {
+        predictions: Some(pred.clone()),
+        overlays: 2,
+        threads: Some(2),
+    };
+    let out = tmp.path().join("out");
+    let r = camsim::eval::run(&Census, &ds, &out, &options, &count).unwrap();
+    assert_eq!(done.load(Ordering::Relaxed), 6, "progress counts frames");
+    assert_eq!((r.task.as_str(), r.frames, r.pairs), ("census", 6, 3));
+    assert_eq!(r.source, format!("predictions {}", pred.display()));
+    let frames: Vec<String> = serde_json::from_value(r.metrics["frames"].clone()).unwrap();
+    assert_eq!(frames, keys, "frames in key order");
+    // Three sequences of two frames: one pair each, numbered in order, never across sequences.
+    let pairs = r.metrics["pairs"].as_array().unwrap();
+    for (i, p) in pairs.iter().enumerate() {
+        assert_eq!(p[0].as_u64(), Some(i as u64));
+        assert_eq!(
+            (p[1].as_str().unwrap(), p[2].as_str().unwrap()),
+            (&*keys[2 * i], &*keys[2 * i + 1])
+        );
+    }
+    assert_eq!(
+        r.files,
+        [
+            format!("overlay_{}.png", keys[0].replace('/', "_")),
+            format!("overlay_{}.png", keys[1].replace('/', "_")),
+            "census.txt".to_string()
+        ]
+    );
+    assert!(r.files.iter().all(|f| out.join(f).is_file()));
+    assert_eq!(
+        r.notes,
+        [
+            "6 frames to visit".to_string(),
+            "1 frame(s) had no census.txt".into(),
+            "census done".into(),
+            format!("no census.txt for 1 of the 6 frames: {}", keys[5]),
+        ],
+        "start's notes, the missing count, finish's notes, then the runner's list"
+    );
+    assert_eq!(r.metrics["missing_predictions"]["keys"][0].as_str(), Some(&*keys[5]));
+}

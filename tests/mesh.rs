@@ -32,8 +32,9 @@ fn assert_close(a: f64, b: f64, rel: f64, what: &str) {
 }
 
 /// The error names the file.
-fn assert_names<T>(r: Result<T, String>, p: &Path) -> String {
+fn assert_names<T>(r: Result<T, camsim::scene::asset_error::AssetError>, p: &Path) -> String {
     let Err(e) = r else { panic!("{} loaded", p.display()) };
+    let e = e.to_string();
     assert!(e.contains(&p.display().to_string()), "{e}");
     e
 }

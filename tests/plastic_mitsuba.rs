@@ -19,6 +19,7 @@
 
 use camsim::material::Bsdf;
 use camsim::math::{Vec2, Vec3};
+use camsim::random::RandomStream;
 
 struct Case {
     alpha: f32,
@@ -72,15 +73,9 @@ fn eval_and_pdf_match_mitsuba() {
 
 /// Mean and standard error of the `sample` weights (red channel) over `n` samples.
 fn albedo(bsdf: &Bsdf, wo: Vec3, n: u64) -> (f64, f64) {
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    let mut next = || {
-        // splitmix64 -> uniform f32 in [0, 1)
-        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
-    };
+    // The stream of sequential SplitMix64 started at 2^64 / golden ratio.
+    let mut rng = RandomStream::seeded(0x9e37_79b9_7f4a_7c15);
+    let mut next = || rng.next_f32();
     let (mut s, mut s2) = (0.0f64, 0.0f64);
     for _ in 0..n {
         let (ul, u) = (next(), Vec2::new(next(), next()));

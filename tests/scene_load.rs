@@ -492,7 +492,11 @@ fn thin_lens_scene_puts_the_sensor_at_the_image_distance() {
     let scene = camsim::scene::load(&path).unwrap();
     let cam = &scene.camera;
     let tl = cam.thin_lens.expect("thin lens");
-    assert_eq!(tl.f_number, 2.0);
+    assert_eq!(
+        cam.exposure.given.f_number, 2.0,
+        "the f-number is the exposure program's"
+    );
+    assert_eq!(cam.exposure.kept_f_number(), Some(2.0));
     assert_eq!(
         tl.aperture,
         camsim::camera::ApertureShape::Blades {

@@ -47,7 +47,7 @@ fn load(text: &str) -> Scene {
 fn render(scene: &Scene, name: &str) -> (serde_json::Value, String, camsim::frame::Frame) {
     let frame = render_frame(scene, &Bvh::build(&scene.geometry), &|_| {});
     let dir = temp_dir(name);
-    camsim::cli::render::write_frame(&frame, &scene.sensor, &dir, 0.0).expect("frame written");
+    camsim::frame::bundle::write_colour(&dir, &frame, &scene.sensor, 0.0).expect("frame written");
     let text = std::fs::read_to_string(dir.join("camera.json")).unwrap();
     std::fs::remove_dir_all(&dir).ok();
     (serde_json::from_str(&text).unwrap(), text, frame)

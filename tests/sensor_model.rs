@@ -3,8 +3,9 @@
 //! within 4 relative standard errors `sqrt(2/(n-1))` (Poisson: `sqrt((2 + 1/lambda)/n)`),
 //! rates within 3 binomial standard errors; the seeds are fixed, so each test is deterministic.
 
+use camsim::random::RandomStream;
 use camsim::sensor::model::{SensorParams, photons_per_pixel};
-use camsim::sensor::noise::{CaptureSettings, Injectors, NoiseRng, POISSON_INVERSION_MAX_MEAN, capture};
+use camsim::sensor::noise::{CaptureSettings, Injectors, POISSON_INVERSION_MAX_MEAN, capture, poisson};
 use camsim::sensor::presets::{PRESET_NAMES, preset};
 
 /// `|a - b| <= tol`.
@@ -210,8 +211,8 @@ fn poisson_sampler_mean_equals_variance() {
         .iter()
         .enumerate()
     {
-        let mut rng = NoiseRng::from_parts(17, i as u64, 0, 0);
-        let draws: Vec<f64> = (0..n).map(|_| rng.poisson(lambda)).collect();
+        let mut rng = RandomStream::sensor(17, i as u64, 0, 0);
+        let draws: Vec<f64> = (0..n).map(|_| poisson(&mut rng, lambda)).collect();
         assert!(draws.iter().all(|&k| k >= 0.0 && k.fract() == 0.0));
         let (m, v, _) = stats(draws.iter().copied());
         let se_m = (lambda / n as f64).sqrt();
@@ -231,11 +232,11 @@ fn poisson_sampler_chi_square() {
     // count >= 20 plus the two tails; reject above df + 4 sqrt(2 df) (p < 1e-3).
     let n = 200_000;
     for (i, &lambda) in [5.0f64, 9.9, 10.0, 25.0, 200.0].iter().enumerate() {
-        let mut rng = NoiseRng::from_parts(99, i as u64, 0, 0);
+        let mut rng = RandomStream::sensor(99, i as u64, 0, 0);
         let kmax = (lambda + 12.0 * lambda.sqrt() + 20.0) as usize;
         let mut hist = vec![0u64; kmax + 1];
         for _ in 0..n {
-            let k = rng.poisson(lambda) as usize;
+            let k = poisson(&mut rng, lambda) as usize;
             hist[k.min(kmax)] += 1;
         }
         let pmf: Vec<f64> = (0..=kmax as u32).map(|k| poisson_pmf(lambda, k)).collect();
@@ -274,8 +275,8 @@ fn poisson_sampler_chi_square() {
 #[test]
 fn gaussian_sampler_moments() {
     let n = 200_000;
-    let mut rng = NoiseRng::from_parts(4, 5, 6, 7);
-    let (m, v, _) = stats((0..n).map(|_| rng.gaussian()).collect::<Vec<_>>().into_iter());
+    let mut rng = RandomStream::sensor(4, 5, 6, 7);
+    let (m, v, _) = stats((0..n).map(|_| rng.normal()).collect::<Vec<_>>().into_iter());
     close(m, 0.0, 4.0 / (n as f64).sqrt());
     close(v, 1.0, 4.0 * (2.0 / (n - 1) as f64).sqrt());
 }

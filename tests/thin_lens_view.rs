@@ -172,3 +172,31 @@ fn thin_lens_without_f_number_is_a_located_error_where_the_mode_keeps_it() {
     assert_eq!(scene.camera.exposure.mode.name(), "shutter_priority");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn an_f_number_beyond_the_lens_limits_renders_at_the_one_it_exposes_at() {
+    // The loader takes f/0.5 .. f/256, the lens stops at f/1 .. f/64 (`LENS_LIMITS`): f/0.7
+    // exposes at f/1, and since issue 13 the rays pass the f/1 aperture too (they passed an
+    // f/0.7 one, the thin lens's own copy of the given value).
+    let render = |n: &str| {
+        let mut scene = load(&thin_lens_text().replace("f_number = 2.0\n", &format!("f_number = {n}\n")));
+        scene.camera = scene.camera.with_resolution(32, 24);
+        scene.render.spp = 4;
+        let bvh = Bvh::build(&scene.geometry);
+        let frame = render_frame(&scene, &bvh, &|_| {});
+        let at_given = camsim::integrator::path::PathTracer::new(&scene, &bvh, scene.render.max_depth)
+            .with_f_number(n.parse().unwrap())
+            .render(&scene.render, &|_| {});
+        (frame, at_given)
+    };
+    let ((wide, at_0_7), (limit, _)) = (render("0.7"), render("1.0"));
+    assert_eq!(wide.choice.settings.f_number, 1.0, "exposed at the lens limit");
+    assert_eq!(
+        wide.film.radiance, limit.film.radiance,
+        "rendered through the f/1 aperture"
+    );
+    assert_ne!(wide.film.radiance, at_0_7.radiance, "not through the f/0.7 one");
+    let record = camera_json(&wide.camera, &wide.choice, &wide.imaging, 0.0);
+    assert_eq!(record["lens"]["f_number"], record["exposure"]["f_number"]);
+    assert_eq!(record["lens"]["f_number"].as_f64(), Some(1.0));
+}

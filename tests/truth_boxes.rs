@@ -5,8 +5,9 @@
 //! keypoint evaluation can run per category.
 
 use camsim::accel::Bvh;
-use camsim::dataset::bundle::{FrameTruth, write_annotations};
-use camsim::dataset::coco::{KPT_OKS_SIGMA, read_coco};
+use camsim::frame::annotations::SequenceAnnotations;
+use camsim::frame::coco::{KPT_OKS_SIGMA, read_coco};
+use camsim::frame::truth::FrameTruth;
 use camsim::integrator::world::World;
 use camsim::scene::{Scene, load_str};
 use camsim::truth::labels::SceneFeatures;
@@ -157,10 +158,12 @@ fn coco_categories_carry_their_own_keypoints_skeleton_and_sigmas() {
     let scene = scene(CATEGORIES);
     let bvh = Bvh::build(&scene.geometry);
     let world = World::new(&scene, &bvh);
-    let ft = FrameTruth::render(&scene, &world, &SceneFeatures::new(&scene), &scene.camera, 0);
+    let features = SceneFeatures::new(&scene);
+    let ft = FrameTruth::render(&scene, &world, &features, &scene.camera, 0);
     let dir = tempfile::tempdir().unwrap();
-    ft.write(&scene, dir.path()).unwrap();
-    let coco = read_coco(&write_annotations(&scene, dir.path(), 1).unwrap()).unwrap();
+    let mut annotations = SequenceAnnotations::new(&scene, &features, "categories");
+    annotations.add("", &ft);
+    let coco = read_coco(&annotations.write(dir.path()).unwrap()).unwrap();
     let cat = |name: &str| coco.categories.iter().find(|c| c.name == name).unwrap();
     // Keypoint counts: crate 8 corners + 1 listed (the most of its instances), tile 4, ball 0.
     for (name, n) in [("crate", 9), ("tile", 4), ("ball", 0)] {

@@ -5,15 +5,17 @@
 //! homography that maps its texture corners between frames.
 
 use camsim::accel::Bvh;
-use camsim::dataset::bundle::{FrameTruth, write_annotations};
-use camsim::dataset::coco::read_coco;
+use camsim::frame::annotations::SequenceAnnotations;
+use camsim::frame::bundle::{FrameFolder, write_truth};
+use camsim::frame::coco::read_coco;
+use camsim::frame::names::INSTANCE_ID;
+use camsim::frame::truth::FrameTruth;
 use camsim::integrator::truth::{Truth, TruthOptions};
 use camsim::integrator::world::World;
 use camsim::math::{Vec2, Vec3, luminance};
 use camsim::scene::{Scene, load_str};
-use camsim::truth::homography::apply;
 use camsim::truth::labels::SceneFeatures;
-use glam::{DMat3, DVec2};
+use glam::DVec2;
 use std::path::Path;
 
 fn scene(text: &str) -> Scene {
@@ -175,8 +177,9 @@ fn coco_masks_boxes_and_keypoints_agree_with_the_truth() {
     let features = SceneFeatures::new(&scene);
     let ft = FrameTruth::render(&scene, &world, &features, &scene.camera, 0);
     let dir = tempfile::tempdir().unwrap();
-    ft.write(&scene, dir.path()).unwrap();
-    let path = write_annotations(&scene, dir.path(), 1).unwrap();
+    let mut annotations = SequenceAnnotations::new(&scene, &features, "objects");
+    annotations.add("", &ft);
+    let path = annotations.write(dir.path()).unwrap();
     let coco = read_coco(&path).unwrap();
     let t = &ft.truth;
     let (w, h) = (t.width as usize, t.height as usize);
@@ -281,6 +284,31 @@ fn coco_masks_boxes_and_keypoints_agree_with_the_truth() {
     assert!(front.lines.len() >= 9, "a box shows 9 edges: {}", front.lines.len());
 }
 
+/// A resumed sequence reads the labels of the frames an earlier run wrote back from their
+/// folders: the COCO records built from those files are the ones built from the labels in
+/// memory.
+#[test]
+fn coco_from_a_frame_folder_read_back_equals_coco_from_memory() {
+    let scene = scene(OBJECTS);
+    let bvh = Bvh::build(&scene.geometry);
+    let world = World::new(&scene, &bvh);
+    let features = SceneFeatures::new(&scene);
+    let ft = FrameTruth::render(&scene, &world, &features, &scene.camera, 0);
+    let dir = tempfile::tempdir().unwrap();
+    write_truth(dir.path(), &ft).unwrap();
+    let folder = FrameFolder::new(dir.path());
+    let ids = folder.truth().unwrap().u32(INSTANCE_ID).unwrap().to_vec();
+    let labels = folder.labels().unwrap();
+    assert_eq!(labels, ft.labels(), "labels.json reads back to the labels written");
+    let mut from_disk = SequenceAnnotations::new(&scene, &features, "objects");
+    from_disk.add_labels("frame_000000/", &labels, &ids);
+    let mut from_memory = SequenceAnnotations::new(&scene, &features, "objects");
+    from_memory.add("frame_000000/", &ft);
+    let (a, b) = (from_disk.into_coco(), from_memory.into_coco());
+    assert!(!b.annotations.is_empty());
+    assert_eq!(a, b);
+}
+
 #[test]
 fn translating_textured_plane_has_constant_flow_and_an_exact_homography() {
     // A checkerboard quad 4 m in front of a static camera, sliding right and up while turning
@@ -348,7 +376,6 @@ illuminance_lux = 1000.0
     let (t0, t1) = (0.0, 0.1);
     for (idx, size) in [(0usize, Vec2::new(1.6, 1.2)), (1, Vec2::new(1.2, 1.2))] {
         let h = ft.objects[idx].homography_to_next.expect("a quad is planar");
-        let h = DMat3::from_cols_array_2d(&h).transpose();
         let motion = scene.instances[idx].motion.as_ref().unwrap();
         let mut worst = 0.0f64;
         for i in 0..=8 {
@@ -356,7 +383,7 @@ illuminance_lux = 1000.0
                 let local = Vec3::new((i as f32 / 8.0 - 0.5) * size.x, (j as f32 / 8.0 - 0.5) * size.y, 0.0);
                 let p0 = cam.project_at(motion.transform(t0).point(local), t0).unwrap();
                 let p1 = cam.project_at(motion.transform(t1).point(local), t1).unwrap();
-                let mapped = apply(&h, DVec2::new(p0.x as f64, p0.y as f64)).unwrap();
+                let mapped = h.apply(DVec2::new(p0.x as f64, p0.y as f64)).unwrap();
                 worst = worst.max((mapped - DVec2::new(p1.x as f64, p1.y as f64)).length());
             }
         }
@@ -364,5 +391,5 @@ illuminance_lux = 1000.0
     }
     // The rotating plane's homography is not a translation.
     let h = ft.objects[1].homography_to_next.unwrap();
-    assert!((h[0][0] - 1.0).abs() > 1e-3 || h[0][1].abs() > 1e-3);
+    assert!((h.0[0][0] - 1.0).abs() > 1e-3 || h.0[0][1].abs() > 1e-3);
 }

@@ -4,7 +4,7 @@
 //! point between keys, not only on them.
 
 use camsim::accel::Bvh;
-use camsim::dataset::bundle::FrameTruth;
+use camsim::frame::truth::FrameTruth;
 use camsim::integrator::world::World;
 use camsim::math::{Vec3, luminance};
 use camsim::scene::{Scene, load_str};

@@ -8,15 +8,16 @@
 use std::path::Path;
 
 use camsim::accel::Bvh;
-use camsim::dataset::bundle::{frame_dir_name, write_frame};
+use camsim::eval::EvalOptions;
 use camsim::eval::dataset::{EvalDataset, FrameData};
-use camsim::eval::{EvalOptions, Task};
-use camsim::metrics::geometry::corner_error_px;
+use camsim::frame::names::frame_dir_name;
+use camsim::frame::sequence::render_frame_folder;
+use camsim::geometry::Homography;
+use camsim::metrics::geometry::{corner_error, image_corner_points};
 
 use camsim::scene::{Scene, load_str};
 use camsim::vision::blob::{BlobOptions, detect_blobs};
-use camsim::vision::fit::Homography;
-use camsim::vision::harris::{HarrisOptions, detect_corners};
+use camsim::vision::harris::{HarrisOptions, detect_keypoints};
 use camsim::vision::matching::{MatchOptions, match_descriptors};
 use camsim::vision::ransac::{PointMatch, RansacOptions, ransac};
 use camsim::vision::sift::{SiftOptions, sift};
@@ -68,19 +69,20 @@ fn render(text: &str, dir: &Path) -> EvalDataset {
     let scene = scene(text, dir);
     let bvh = Bvh::build(&scene.geometry);
     for k in 0..scene.render.frames {
-        write_frame(&scene, &bvh, k, &dir.join(frame_dir_name(k)), &|_| {}).unwrap();
+        render_frame_folder(&scene, &bvh, k, &dir.join(frame_dir_name(k)), &|_| {}).unwrap();
     }
     EvalDataset::open(dir).unwrap()
 }
 
-fn eval(task: Task, dir: &Path) -> camsim::eval::report::TaskReport {
-    let out = dir.join("eval").join(task.name());
+fn eval(task: &str, dir: &Path) -> camsim::eval::report::TaskReport {
+    let out = dir.join("eval").join(task);
     let options = EvalOptions {
         predictions: None,
         overlays: 1,
-        quiet: true,
+        threads: None,
     };
-    camsim::eval::run(task, dir, &out, &options).unwrap()
+    let task = camsim::eval::find(task).unwrap();
+    camsim::eval::run(&*task, dir, &out, &options, &camsim::progress::Silent).unwrap()
 }
 
 /// A grey cube and a slab floating in front of a dark sky, lit by a sun from above so that
@@ -131,7 +133,7 @@ luminance_nits = 300.0
 fn canny_reaches_f_090_against_the_boundary_truth_of_a_clean_render() {
     let dir = tempfile::tempdir().unwrap();
     render(BOXES, dir.path());
-    let r = eval(Task::Edges, dir.path());
+    let r = eval("edges", dir.path());
     let f = r.metrics["ods"]["f"].as_f64().unwrap();
     assert!(f >= 0.9, "ODS F = {f}: {:?}", r.table);
 }
@@ -176,7 +178,7 @@ fn harris_finds_the_projected_box_corners_within_one_pixel() {
     let dir = tempfile::tempdir().unwrap();
     let ds = render(BOXES, dir.path());
     let data = FrameData::load(&ds.frames[0]).unwrap();
-    let corners = detect_corners(&data.gray, &HarrisOptions::default());
+    let corners = detect_keypoints(&data.gray, &HarrisOptions::default());
     let truth = image_corners(&data);
     assert!(
         truth.len() >= 8,
@@ -187,7 +189,7 @@ fn harris_finds_the_projected_box_corners_within_one_pixel() {
     for t in &truth {
         let d = corners
             .iter()
-            .map(|c| (c.x - t.0).hypot(c.y - t.1))
+            .map(|c| (c.position_px.x - t.0).hypot(c.position_px.y - t.1))
             .fold(f32::INFINITY, f32::min);
         worst = worst.max(d);
     }
@@ -248,16 +250,18 @@ fn log_finds_rendered_discs_at_sigma_r_over_sqrt2() {
     for d in &discs {
         let b = blobs
             .iter()
-            .min_by(|a, b| (a.x - d.x).hypot(a.y - d.y).total_cmp(&(b.x - d.x).hypot(b.y - d.y)))
+            .min_by(|a, b| {
+                let (pa, pb) = (a.position_px - d.centre_px, b.position_px - d.centre_px);
+                pa.x.hypot(pa.y).total_cmp(&pb.x.hypot(pb.y))
+            })
             .expect("a blob");
         let want = d.radius_px / std::f32::consts::SQRT_2;
+        let off = b.position_px - d.centre_px;
         assert!(
-            (b.x - d.x).hypot(b.y - d.y) < 1.0,
-            "blob at ({}, {}) for disc at ({}, {})",
-            b.x,
-            b.y,
-            d.x,
-            d.y
+            off.x.hypot(off.y) < 1.0,
+            "blob at {} for disc at {}",
+            b.position_px,
+            d.centre_px
         );
         assert!(
             (b.sigma_px - want).abs() <= 0.1 * want,
@@ -321,8 +325,8 @@ fn sift_matches_give_the_plane_homography_within_one_pixel_under_rotation_and_sc
     let data: Vec<PointMatch> = matches
         .iter()
         .map(|m| PointMatch {
-            src: (fa[m.query].keypoint.x as f64, fa[m.query].keypoint.y as f64),
-            dst: (fb[m.train].keypoint.x as f64, fb[m.train].keypoint.y as f64),
+            src: fa[m.query].keypoint.position_px.as_dvec2(),
+            dst: fb[m.train].keypoint.position_px.as_dvec2(),
         })
         .collect();
     let fit = ransac::<Homography>(
@@ -333,8 +337,8 @@ fn sift_matches_give_the_plane_homography_within_one_pixel_under_rotation_and_sc
         },
     )
     .expect("a homography");
-    let corners = camsim::metrics::geometry::image_corners(a.width, a.height);
-    let error = corner_error_px(&fit.model.0, &truth, &corners).expect("finite corners");
+    let corners = image_corner_points(a.width, a.height);
+    let error = corner_error(&fit.model, &truth, &corners).expect("finite corners");
     assert!(
         error < 1.0,
         "mean corner error {error} px ({} inliers of {})",
@@ -373,7 +377,7 @@ emission_nits = 300.0
 fn hough_recovers_the_rendered_edges_of_a_quad() {
     let dir = tempfile::tempdir().unwrap();
     render(QUAD, dir.path());
-    let r = eval(Task::Lines, dir.path());
+    let r = eval("lines", dir.path());
     let (p, rec) = (
         r.metrics["precision"].as_f64().unwrap(),
         r.metrics["recall"].as_f64().unwrap(),

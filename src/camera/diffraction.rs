@@ -27,9 +27,11 @@
 //! Units follow the crate conventions: wavelengths in nanometres, radii and pixel pitch in
 //! micrometres.
 
+use super::fft::{Complex, Fft2};
+use super::special::{bessel_j0, bessel_j1, bessel_j1_over_x};
 use crate::math::Vec3;
 use rayon::prelude::*;
-use std::f64::consts::{FRAC_2_PI, FRAC_PI_4, PI};
+use std::f64::consts::PI;
 
 /// Wavelength of the red channel, nanometres.
 pub const WAVELENGTH_R_NM: f64 = 610.0;
@@ -48,80 +50,14 @@ pub const MAX_KERNEL_RADIUS_PX: usize = 64;
 /// Kernels up to this many taps across (`2 r + 1`) are convolved directly; larger ones by FFT.
 /// The measured crossover (640 x 480 and 1024 x 1024 planes, 2 cores, x86-64 baseline SIMD):
 /// direct is faster up to 7 x 7 (1.5 vs 3.5 ms at 5 x 5 on 640 x 480), even at 9 x 9, and 3x
-/// slower at 15 x 15 (10.7 vs 3.8 ms).
+/// slower at 15 x 15 (10.7 vs 3.8 ms). (Measured with the crate's former radix-2 FFT; rustfft,
+/// [`super::fft`], is faster still, so the crossover is not later.)
 const DIRECT_MAX_SIDE: usize = 7;
-
-/// `J1(x) / x` for `|x| < 8`: the rational approximation of Numerical Recipes' `bessj1`
-/// (Press et al., "Numerical Recipes in C", 2nd ed., section 6.5, after Hart et al., "Computer
-/// Approximations", 1968), absolute error of `J1` below 1e-8 there. Finite at `x = 0` (1/2).
-#[inline]
-fn j1_over_x_small(x: f64) -> f64 {
-    let y = x * x;
-    let p = 72362614232.0
-        + y * (-7895059235.0 + y * (242396853.1 + y * (-2972611.439 + y * (15704.48260 + y * -30.16036606))));
-    let q = 144725228442.0 + y * (2300535178.0 + y * (18583304.74 + y * (99447.43394 + y * (376.9991397 + y))));
-    p / q
-}
-
-/// `J1(x)` for `x >= 8`: Numerical Recipes' `bessj1` asymptotic form (Hankel's expansion with
-/// fitted coefficients), `sqrt(2 / (pi x)) (P cos(x - 3 pi / 4) - (8 / x) Q sin(x - 3 pi / 4))`.
-#[inline]
-fn j1_large(ax: f64) -> f64 {
-    let z = 8.0 / ax;
-    let y = z * z;
-    let xx = ax - 3.0 * FRAC_PI_4;
-    let p = 1.0 + y * (0.183105e-2 + y * (-0.3516396496e-4 + y * (0.2457520174e-5 + y * -0.240337019e-6)));
-    let q = 0.04687499995 + y * (-0.2002690873e-3 + y * (0.8449199096e-5 + y * (-0.88228987e-6 + y * 0.105787412e-6)));
-    let (s, c) = xx.sin_cos();
-    (FRAC_2_PI / ax).sqrt() * (c * p - z * s * q)
-}
-
-/// Bessel function of the first kind of order 1, `J1(x)`, to about 1e-8 absolute: Numerical
-/// Recipes' `bessj1` (Press et al., "Numerical Recipes in C", 2nd ed., section 6.5), a rational
-/// approximation for `|x| < 8` and a corrected Hankel asymptotic form beyond (with the phase
-/// constants `3 pi / 4` and `2 / pi` at full `f64` precision). Odd: `J1(-x) = -J1(x)`.
-pub fn bessel_j1(x: f64) -> f64 {
-    let ax = x.abs();
-    if ax < 8.0 {
-        x * j1_over_x_small(x)
-    } else if x < 0.0 {
-        -j1_large(ax)
-    } else {
-        j1_large(ax)
-    }
-}
-
-/// Bessel function of the first kind of order 0, `J0(x)`, to about 1e-8 absolute: Numerical
-/// Recipes' `bessj0` (Press et al., "Numerical Recipes in C", 2nd ed., section 6.5). Even.
-pub fn bessel_j0(x: f64) -> f64 {
-    let ax = x.abs();
-    if ax < 8.0 {
-        let y = x * x;
-        let p = 57568490574.0
-            + y * (-13362590354.0 + y * (651619640.7 + y * (-11214424.18 + y * (77392.33017 + y * -184.9052456))));
-        let q = 57568490411.0 + y * (1029532985.0 + y * (9494680.718 + y * (59272.64853 + y * (267.8532712 + y))));
-        p / q
-    } else {
-        let z = 8.0 / ax;
-        let y = z * z;
-        let xx = ax - FRAC_PI_4;
-        let p = 1.0 + y * (-0.1098628627e-2 + y * (0.2734510407e-4 + y * (-0.2073370639e-5 + y * 0.2093887211e-6)));
-        let q = -0.1562499995e-1
-            + y * (0.1430488765e-3 + y * (-0.6911147651e-5 + y * (0.7621095161e-6 - y * 0.934935152e-7)));
-        let (s, c) = xx.sin_cos();
-        (FRAC_2_PI / ax).sqrt() * (c * p - z * s * q)
-    }
-}
 
 /// The Airy amplitude `2 J1(x) / x` (1 at `x = 0`).
 #[inline]
 fn airy_amplitude(x: f64) -> f64 {
-    let ax = x.abs();
-    if ax < 8.0 {
-        2.0 * j1_over_x_small(x)
-    } else {
-        2.0 * j1_large(ax) / ax
-    }
+    2.0 * bessel_j1_over_x(x)
 }
 
 /// `x = pi r / (lambda N)` per micrometre of radius: `pi / (lambda N)` with lambda in um.
@@ -293,8 +229,8 @@ pub fn airy_kernel(wavelength_nm: f64, n: f64, pixel_pitch_um: f64) -> PsfKernel
 /// output row accumulated in `f64` one tap at a time over a clamped line buffer (vectorised
 /// multiply-adds); larger ones (the Airy kernel is not separable) by FFT, tiled overlap-save:
 /// the image is cut into tiles of a power-of-two size of about 8 radii (smaller for a small
-/// image), each read with its clamped `radius`-pixel apron, transformed by a radix-2 complex FFT
-/// in `f64` two tiles at a time (one in the real, one in the imaginary part: the kernel is real),
+/// image), each read with its clamped `radius`-pixel apron, transformed by a complex FFT
+/// ([`super::fft::Fft2`], rustfft) in `f64` two tiles at a time (one in the real, one in the imaginary part: the kernel is real),
 /// multiplied by the kernel's spectrum and transformed back, tiles in parallel. Both give the
 /// same result to about 1e-7 relative; results do not depend on the thread count. A
 /// single-tap kernel is a plain scale.
@@ -376,130 +312,6 @@ fn convolve_direct(plane: &[f32], width: usize, height: usize, kernel: &PsfKerne
     out
 }
 
-/// A complex number in `f64`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Complex {
-    re: f64,
-    im: f64,
-}
-
-impl std::ops::Mul for Complex {
-    type Output = Self;
-
-    #[inline]
-    fn mul(self, o: Self) -> Self {
-        Self {
-            re: self.re * o.re - self.im * o.im,
-            im: self.re * o.im + self.im * o.re,
-        }
-    }
-}
-
-/// An iterative radix-2 decimation-in-time FFT of one power-of-two length (Cooley & Tukey
-/// 1965), twiddles computed directly (not by recurrence) for full `f64` accuracy.
-struct Fft {
-    n: usize,
-    bits: u32,
-    /// `exp(-2 pi i k / n)` for `k < n / 2`.
-    twiddles: Vec<Complex>,
-}
-
-impl Fft {
-    fn new(n: usize) -> Self {
-        debug_assert!(n.is_power_of_two());
-        let twiddles = (0..n / 2)
-            .map(|k| {
-                let (s, c) = (-2.0 * PI * k as f64 / n as f64).sin_cos();
-                Complex { re: c, im: s }
-            })
-            .collect();
-        Self {
-            n,
-            bits: n.trailing_zeros(),
-            twiddles,
-        }
-    }
-
-    /// In-place transform of `data` (length `n`): forward `sum x_j exp(-2 pi i jk / n)`, or the
-    /// unscaled inverse with `exp(+...)`.
-    fn run(&self, data: &mut [Complex], inverse: bool) {
-        let n = self.n;
-        if n <= 1 {
-            return;
-        }
-        for i in 0..n {
-            let j = i.reverse_bits() >> (usize::BITS - self.bits);
-            if j > i {
-                data.swap(i, j);
-            }
-        }
-        let mut len = 2;
-        while len <= n {
-            let half = len / 2;
-            let step = n / len;
-            for block in data.chunks_exact_mut(len) {
-                let (lo, hi) = block.split_at_mut(half);
-                for (j, (a, b)) in lo.iter_mut().zip(hi.iter_mut()).enumerate() {
-                    let mut w = self.twiddles[j * step];
-                    if inverse {
-                        w.im = -w.im;
-                    }
-                    let v = *b * w;
-                    let u = *a;
-                    *a = Complex {
-                        re: u.re + v.re,
-                        im: u.im + v.im,
-                    };
-                    *b = Complex {
-                        re: u.re - v.re,
-                        im: u.im - v.im,
-                    };
-                }
-            }
-            len *= 2;
-        }
-    }
-}
-
-/// Out-of-place transpose of a `rows x cols` row-major matrix into `cols x rows`, in blocks.
-fn transpose(src: &[Complex], dst: &mut [Complex], rows: usize, cols: usize) {
-    const B: usize = 16;
-    for r0 in (0..rows).step_by(B) {
-        for c0 in (0..cols).step_by(B) {
-            for r in r0..(r0 + B).min(rows) {
-                for c in c0..(c0 + B).min(cols) {
-                    dst[c * rows + r] = src[r * cols + c];
-                }
-            }
-        }
-    }
-}
-
-/// 2-D FFT plan for `ty x tx` tiles. The forward transform leaves the spectrum transposed
-/// (`tx x ty`), which the pointwise product does not mind, and the inverse undoes it.
-struct Fft2 {
-    tx: usize,
-    ty: usize,
-    fx: Fft,
-    fy: Fft,
-}
-
-impl Fft2 {
-    /// `buf` (`ty x tx`) -> spectrum in `tmp` (`tx x ty`); `buf` is clobbered.
-    fn forward(&self, buf: &mut [Complex], tmp: &mut [Complex]) {
-        buf.chunks_exact_mut(self.tx).for_each(|row| self.fx.run(row, false));
-        transpose(buf, tmp, self.ty, self.tx);
-        tmp.chunks_exact_mut(self.ty).for_each(|col| self.fy.run(col, false));
-    }
-
-    /// Spectrum in `tmp` (`tx x ty`) -> unscaled inverse in `buf` (`ty x tx`).
-    fn inverse(&self, tmp: &mut [Complex], buf: &mut [Complex]) {
-        tmp.chunks_exact_mut(self.ty).for_each(|col| self.fy.run(col, true));
-        transpose(tmp, buf, self.tx, self.ty);
-        buf.chunks_exact_mut(self.tx).for_each(|row| self.fx.run(row, true));
-    }
-}
-
 /// Tiled FFT convolution (see [`convolve`]).
 fn convolve_fft(plane: &[f32], width: usize, height: usize, kernel: &PsfKernel) -> Vec<f32> {
     let r = kernel.radius_px;
@@ -508,12 +320,7 @@ fn convolve_fft(plane: &[f32], width: usize, height: usize, kernel: &PsfKernel) 
     let tile_for = |extent: usize| (8 * r).next_power_of_two().min((extent + 2 * r).next_power_of_two());
     let (tx, ty) = (tile_for(width), tile_for(height));
     let (bx, by) = (tx - 2 * r, ty - 2 * r);
-    let plan = Fft2 {
-        tx,
-        ty,
-        fx: Fft::new(tx),
-        fy: Fft::new(ty),
-    };
+    let plan = Fft2::new(tx, ty);
 
     // The kernel's spectrum, with the inverse transform's 1 / (tx ty) folded in.
     let mut kbuf = vec![Complex::default(); tx * ty];
@@ -561,7 +368,7 @@ fn convolve_fft(plane: &[f32], width: usize, height: usize, kernel: &PsfKernel) 
                 }
                 plan.forward(buf, tmp);
                 for (a, &k) in tmp.iter_mut().zip(&spectrum) {
-                    *a = *a * k;
+                    *a *= k;
                 }
                 plan.inverse(tmp, buf);
                 let mut out: [Vec<f32>; 2] = [Vec::new(), Vec::new()];
@@ -651,25 +458,6 @@ mod tests {
                 .map(|(x, y)| (x - y).abs() / x.abs().max(1.0))
                 .fold(0.0f32, f32::max);
             assert!(max < 2e-7, "radius {r}: max relative difference {max}");
-        }
-    }
-
-    #[test]
-    fn fft_round_trips() {
-        let fft = Fft::new(16);
-        let orig: Vec<Complex> = (0..16)
-            .map(|i| Complex {
-                re: i as f64,
-                im: (i * i) as f64 * 0.1,
-            })
-            .collect();
-        let mut d = orig.clone();
-        fft.run(&mut d, false);
-        // DC term is the sum.
-        assert!((d[0].re - 120.0).abs() < 1e-12);
-        fft.run(&mut d, true);
-        for (a, b) in d.iter().zip(&orig) {
-            assert!((a.re / 16.0 - b.re).abs() < 1e-12 && (a.im / 16.0 - b.im).abs() < 1e-12);
         }
     }
 }

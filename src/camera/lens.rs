@@ -119,7 +119,12 @@ pub enum ApertureShape {
     Round,
     /// A regular polygon of `blades` straight blades inscribed in the circle of diameter
     /// `f / N`, turned by `rotation_rad` (0: one vertex on the +x axis of the camera frame).
-    Blades { blades: u32, rotation_rad: f32 },
+    Blades {
+        /// Number of blades (sides of the polygon), 3 or more.
+        blades: u32,
+        /// Rotation of the polygon, radians (0: one vertex on the camera's +x axis).
+        rotation_rad: f32,
+    },
 }
 
 impl ApertureShape {
@@ -158,14 +163,25 @@ impl ApertureShape {
     }
 }
 
+/// Radius of the circle circumscribing an aperture of f-number `f_number` on a lens of focal
+/// length `focal_length_mm`, metres: `f / (2 N)`, in `f32` as the ray generator uses it. The
+/// f-number is the frame's [`crate::camera::exposure::ExposureSettings::f_number`] (the one
+/// home of the f-number, in `f64`); it is rounded to `f32` here, where the ray arithmetic
+/// (in `f32`) starts, so rays are the same bit for bit as when the lens held an `f32` f-number.
+#[inline]
+pub fn aperture_radius_m(focal_length_mm: f32, f_number: f64) -> f32 {
+    focal_length_mm * 1e-3 / (2.0 * f_number as f32)
+}
+
 /// A thin lens (Gaussian optics): an aperture of diameter `f / N` at the centre of
 /// projection, focused at `focus_distance_m` (object distance from the lens). The sensor sits
 /// at the image distance `s_i = f S / (S - f)` behind the lens, so a point at distance `s`
 /// blurs into a circle of confusion `c = A |s - S| / s * f / (S - f)` exactly (PHYSICS.md).
+/// The f-number `N` is not the lens's: it is the frame's exposure setting
+/// ([`crate::camera::exposure::ExposureSettings::f_number`], chosen once per frame), which the
+/// ray generator takes as an argument ([`crate::camera::Camera::sample_ray`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ThinLens {
-    /// f-number N = f / A.
-    pub f_number: f32,
     /// Distance of the plane in focus from the lens, metres (along the optical axis).
     pub focus_distance_m: f32,
     /// The aperture's shape.
@@ -173,11 +189,6 @@ pub struct ThinLens {
 }
 
 impl ThinLens {
-    /// Radius of the aperture's circumscribed circle, metres: `f / (2 N)`.
-    pub fn aperture_radius_m(&self, focal_length_mm: f32) -> f32 {
-        focal_length_mm * 1e-3 / (2.0 * self.f_number)
-    }
-
     /// Image distance (lens to sensor) in millimetres, `f S / (S - f)`.
     pub fn image_distance_mm(&self, focal_length_mm: f32) -> f32 {
         let s = self.focus_distance_m * 1000.0;
@@ -244,13 +255,12 @@ mod tests {
     #[test]
     fn thin_lens_image_distance_and_magnification() {
         let l = ThinLens {
-            f_number: 2.0,
             focus_distance_m: 2.0,
             aperture: ApertureShape::Round,
         };
         assert!((l.image_distance_mm(50.0) - 50.0 * 2000.0 / 1950.0).abs() < 1e-3);
         assert!((l.magnification(50.0) - 50.0 / 1950.0).abs() < 1e-7);
-        assert!((l.aperture_radius_m(50.0) - 0.0125).abs() < 1e-7);
+        assert!((aperture_radius_m(50.0, 2.0) - 0.0125).abs() < 1e-7);
     }
 
     #[test]

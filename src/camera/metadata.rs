@@ -34,13 +34,16 @@ pub fn camera_json(camera: &Camera, choice: &ExposureChoice, imaging: &Imaging, 
         None
     };
     let hyperfocal = crate::camera::optics::hyperfocal_m(lens.focal_length_mm as f64, s.f_number, coc_mm);
+    // The lens's f-number is the frame's (the settings are its one home); written in f32 as
+    // the lens record always had it (1.4 reads 1.399999976158142), the aperture in f32 too.
+    let lens_f_number = s.f_number as f32;
     let lens_json = match &camera.thin_lens {
         None => json!({ "model": "pinhole" }),
         Some(tl) => json!({
             "model": "thin_lens",
-            "f_number": tl.f_number,
+            "f_number": lens_f_number,
             "focus_distance_m": tl.focus_distance_m,
-            "aperture_diameter_mm": lens.focal_length_mm / tl.f_number,
+            "aperture_diameter_mm": lens.focal_length_mm / lens_f_number,
             "aperture": match tl.aperture {
                 ApertureShape::Round => json!({ "shape": "round" }),
                 ApertureShape::Blades { blades, rotation_rad } => json!({ "shape": "blades", "blades": blades, "rotation_deg": rotation_rad.to_degrees() }),

@@ -3,7 +3,9 @@
 //! meters a rendered luminance image and decides the settings.
 
 use crate::camera::Camera;
-use crate::camera::exposure::{AutoIso, ExposureChoice, ExposureMode, ExposureSettings, choose_exposure};
+use crate::camera::exposure::{
+    AutoIso, ExposureChoice, ExposureMode, ExposureSettings, choose_exposure, kept_f_number,
+};
 use crate::camera::imaging::Imaging;
 use crate::camera::metering::{MeteringPattern, meter};
 use crate::math::{Vec3, luminance};
@@ -58,6 +60,24 @@ impl ExposureProgram {
         matches!(self.mode, ExposureMode::ShutterPriority | ExposureMode::Program)
     }
 
+    /// The f-number of the frame when the mode keeps it (manual, aperture priority): the
+    /// given one as [`choose_exposure`] sanitises it (clamped to [`LENS_LIMITS`]), equal to the
+    /// `settings.f_number` that [`ExposureProgram::choose`] returns, but known before metering,
+    /// so that the ray generator can take it from the settings. `None` where the meter chooses
+    /// it (shutter priority, program).
+    pub fn kept_f_number(&self) -> Option<f64> {
+        (!self.chooses_f_number()).then(|| kept_f_number(self.given.f_number, LENS_LIMITS))
+    }
+
+    /// The f-number known without metering: the kept one ([`ExposureProgram::kept_f_number`])
+    /// where the mode keeps it, else the given one (f/8 unless the file set it). A frame
+    /// (`frame::render_frame_at`) meters a pre-render instead where the mode chooses the
+    /// f-number of a thin lens; this is the value for the uses that do not meter: a bare
+    /// `PathTracer` and the Mitsuba export.
+    pub fn unmetered_f_number(&self) -> f64 {
+        self.kept_f_number().unwrap_or(self.given.f_number)
+    }
+
     /// Meters `radiance` (RGB nits, `width` x `height`, which may be a smaller pre-render of
     /// `camera`'s image: a spot is scaled to it) and decides the settings.
     pub fn choose(&self, camera: &Camera, radiance: &[Vec3], width: u32, height: u32) -> ExposureChoice {
@@ -105,6 +125,46 @@ mod tests {
     use super::*;
     use crate::camera::Pinhole;
     use crate::math::{Mat3, Vec3};
+
+    #[test]
+    fn kept_f_number_is_the_chosen_one_before_metering() {
+        let lens = Pinhole {
+            focal_length_mm: 50.0,
+            sensor_width_mm: 36.0,
+            sensor_height_mm: 24.0,
+        };
+        let mut cam = Camera::new(8, 8, lens, Vec3::ZERO, Mat3::IDENTITY);
+        for mode in [
+            ExposureMode::Manual,
+            ExposureMode::AperturePriority,
+            ExposureMode::ShutterPriority,
+            ExposureMode::Program,
+        ] {
+            // Inside the lens limits, below and above them (the loader takes 0.5 .. 256).
+            for n in [2.8, 0.7, 200.0] {
+                cam.exposure.mode = mode;
+                cam.exposure.given.f_number = n;
+                let kept = cam.exposure.kept_f_number();
+                assert_eq!(kept.is_none(), cam.exposure.chooses_f_number(), "{mode:?}");
+                for nits in [1e-3, 50.0, 1e6] {
+                    let c = cam.exposure.choose(&cam, &[Vec3::splat(nits as f32); 64], 8, 8);
+                    if let Some(k) = kept {
+                        assert_eq!(c.settings.f_number, k, "{mode:?} f/{n} at {nits} nits");
+                    }
+                }
+            }
+        }
+        cam.exposure.mode = ExposureMode::Manual;
+        cam.exposure.given.f_number = 0.7;
+        assert_eq!(cam.exposure.kept_f_number(), Some(1.0), "clamped to the lens limit f/1");
+        assert_eq!(cam.exposure.unmetered_f_number(), 1.0);
+        cam.exposure.mode = ExposureMode::Program;
+        assert_eq!(
+            cam.exposure.unmetered_f_number(),
+            0.7,
+            "the given one where the meter chooses it"
+        );
+    }
 
     #[test]
     fn spot_keeps_its_image_position_in_a_pre_render_of_another_aspect() {

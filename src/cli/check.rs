@@ -1,7 +1,7 @@
 //! `camsim check SCENE`: validate a scene file and summarise it.
 
-use crate::error::Result;
-use crate::scene::Scene;
+use camsim::error::Result;
+use camsim::scene::Scene;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -14,7 +14,7 @@ pub struct CheckArgs {
 
 /// Loads the scene (all validation) and prints the summary.
 pub fn run(args: &CheckArgs) -> Result<()> {
-    let scene = crate::scene::load(&args.scene)?;
+    let scene = camsim::scene::load(&args.scene)?;
     print!("{}", summary(&scene));
     Ok(())
 }
@@ -55,13 +55,13 @@ pub fn summary(scene: &Scene) -> String {
         cam.lens.sensor_width_mm,
         cam.lens.sensor_height_mm,
         cam.pixel_pitch_um(),
-        cam.fov_deg(crate::camera::FovAxis::X)
+        cam.fov_deg(camsim::camera::FovAxis::X)
     );
     if let Some(tl) = &cam.thin_lens {
-        let n = if cam.exposure.chooses_f_number() {
-            "f-number chosen by the meter".to_string()
-        } else {
-            format!("f/{}", tl.f_number)
+        // The f-number the mode keeps (clamped to the lens limits), shown in f32 as before.
+        let n = match cam.exposure.kept_f_number() {
+            None => "f-number chosen by the meter".to_string(),
+            Some(n) => format!("f/{}", n as f32),
         };
         let _ = writeln!(
             s,

@@ -1,7 +1,7 @@
 //! `camsim demo`: renders the built-in scenes (embedded in the binary, so it runs from any
 //! folder) into ./camsim-demo/ and prints a summary.
 
-use crate::error::{Error, Result};
+use camsim::error::{Error, Result};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -73,7 +73,7 @@ pub fn unpack(dir: &Path) -> Result<PathBuf> {
         if let Some(parent) = path.parent() {
             std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
         }
-        crate::image::io::write_atomic(&path, f.bytes)?;
+        camsim::image::io::write_atomic(&path, f.bytes)?;
     }
     Ok(root)
 }
@@ -84,7 +84,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     println!("camsim demo: {} scenes into {}/", SCENES.len(), args.out.display());
     let mut lines = Vec::new();
     for name in SCENES {
-        let mut scene = crate::scene::load(&root.join(name))?;
+        let mut scene = camsim::scene::load(&root.join(name))?;
         if let Some(spp) = args.spp {
             scene.render.spp = spp;
         }
@@ -92,7 +92,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         let out = args.out.join(stem);
         let report = super::render::render_to(&scene, &out, !args.quiet, false)?;
         let cam = &scene.camera;
-        let (n, t, iso) = report.exposure;
+        let (n, t, iso) = super::render::exposure_of(&report);
         lines.push(format!(
             "  {stem:<8} {:>4}x{:<4} {:>4} spp {:>6} tris  f/{n:<4.1} {:>9} ISO {iso:<4.0} {:6.2} s {:5.2} Msamples/s -> {}",
             cam.width,
@@ -110,12 +110,12 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     // the photons per pixel fall.
     let mut iso_images = Vec::new();
     for (iso, f_number, shutter_s) in ISO_SERIES {
-        let mut scene = crate::scene::load(&root.join("sensor.toml"))?;
+        let mut scene = camsim::scene::load(&root.join("sensor.toml"))?;
         if let Some(spp) = args.spp {
             scene.render.spp = spp;
         }
-        scene.camera.exposure.mode = crate::camera::exposure::ExposureMode::Manual;
-        scene.camera.exposure.given = crate::camera::exposure::ExposureSettings {
+        scene.camera.exposure.mode = camsim::camera::exposure::ExposureMode::Manual;
+        scene.camera.exposure.given = camsim::camera::exposure::ExposureSettings {
             f_number,
             shutter_s,
             iso,
@@ -132,14 +132,16 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     }
     contact_sheet(&iso_images, &args.out.join("iso_series.png"))?;
     // A short labelled sequence with its ground truth, and a sheet of frame 0's truth.
-    let mut scene = crate::scene::load(&root.join("labelled.toml"))?;
+    let mut scene = camsim::scene::load(&root.join("labelled.toml"))?;
     if let Some(spp) = args.spp {
         scene.render.spp = spp;
     }
     let out = args.out.join("labelled");
     let report = super::render::render_to(&scene, &out, !args.quiet, true)?;
-    let truth_sheet =
-        crate::dataset::bundle::write_truth_sheet(&out.join("frame_000000"), "labelled.toml, frame 0: ground truth")?;
+    let truth_sheet = camsim::frame::truth_sheet::write_truth_sheet(
+        &out.join("frame_000000"),
+        "labelled.toml, frame 0: ground truth",
+    )?;
     println!(
         "  labelled {} frames with ground truth {:6.2} s -> {}/ (annotations.json, frame_*/truth.exr, ...); sheet {}",
         scene.render.frames,
@@ -149,18 +151,28 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     );
     // The classical detectors scored on that sequence: Canny against the boundary truth,
     // Harris against the projected corners, with overlays of hits and misses.
-    for task in [crate::eval::Task::Edges, crate::eval::Task::Corners] {
-        let eval_out = out.join("eval").join(task.name());
-        let options = crate::eval::EvalOptions {
+    for task in [
+        &camsim::eval::edges::Edges as &dyn camsim::eval::AnyTask,
+        &camsim::eval::points::Points::CORNERS,
+    ] {
+        let name = task.describe().name;
+        let eval_out = out.join("eval").join(name);
+        let options = camsim::eval::EvalOptions {
             predictions: None,
             overlays: 3,
-            quiet: args.quiet,
+            threads: None,
         };
-        let r = crate::eval::run(task, &out, &eval_out, &options)?;
+        let r = camsim::eval::run(
+            task,
+            &out,
+            &eval_out,
+            &options,
+            &super::progress::TerminalBar::new(args.quiet, super::progress::ITEMS_TEMPLATE),
+        )?;
         r.write(&eval_out)?;
         println!(
             "  eval {:<8} {} = {:.3} ({}) -> {}/ (metrics.md, overlay_*.png)",
-            task.name(),
+            name,
             r.headline.name,
             r.headline.value,
             r.table
@@ -201,7 +213,10 @@ pub fn contact_sheet(images: &[PathBuf], out: &Path) -> Result<()> {
     let mut tiles = Vec::new();
     for p in images {
         let img = image::open(p)
-            .map_err(|e| Error::Runtime(format!("{}: {e}", p.display())))?
+            .map_err(|e| Error::Format {
+                path: p.clone(),
+                message: e.to_string(),
+            })?
             .to_rgb8();
         let w = (img.width() as u64 * HEIGHT as u64 / img.height().max(1) as u64).max(1) as u32;
         tiles.push(image::imageops::resize(
@@ -218,5 +233,5 @@ pub fn contact_sheet(images: &[PathBuf], out: &Path) -> Result<()> {
         image::imageops::replace(&mut sheet, t, x as i64, 0);
         x += t.width() + 4;
     }
-    crate::image::io::write_png_rgb8(out, sheet.width(), sheet.height(), sheet.as_raw())
+    camsim::image::io::write_png_rgb8(out, sheet.width(), sheet.height(), sheet.as_raw())
 }

@@ -1,11 +1,11 @@
 //! `camsim emva`: the EMVA 1288 measurement of a sensor preset on simulated flat fields,
 //! printed next to the configured values and written to `emva.json` and `emva.md`. The
-//! measurement lives in [`crate::sensor::emva`].
+//! measurement lives in [`camsim::sensor::emva`].
 
-use crate::error::{Error, Result};
-use crate::image::io::write_atomic;
-use crate::sensor::emva;
-use crate::sensor::presets::{PRESET_NAMES, preset};
+use camsim::error::{Error, Result};
+use camsim::image::io::write_atomic;
+use camsim::sensor::emva;
+use camsim::sensor::presets::{PRESET_NAMES, preset};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -59,8 +59,10 @@ pub fn run(args: &EmvaArgs) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from(format!("emva-{}", args.sensor)));
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
     let json_path = dir.join("emva.json");
-    let text = serde_json::to_string_pretty(&emva::to_json(&result, &params))
-        .map_err(|e| Error::Runtime(format!("encoding emva.json: {e}")))?;
+    let text = serde_json::to_string_pretty(&emva::to_json(&result, &params)).map_err(|e| Error::Encode {
+        path: json_path.clone(),
+        message: format!("cannot encode: {e}"),
+    })?;
     write_atomic(&json_path, text.as_bytes())?;
     let md_path = dir.join("emva.md");
     write_atomic(&md_path, emva::to_markdown(&result, &params).as_bytes())?;
@@ -77,11 +79,11 @@ pub fn run(args: &EmvaArgs) -> Result<()> {
 /// the model curves, as EMVA 1288 reports show them.
 fn plots(
     result: &emva::EmvaResult,
-    params: &crate::sensor::model::SensorParams,
+    params: &camsim::sensor::model::SensorParams,
     ptc_path: &std::path::Path,
     snr_path: &std::path::Path,
 ) -> Result<()> {
-    use crate::report::plot::{Scale, Series, plot_png};
+    use camsim::report::plot::{Scale, Series, plot_png};
     let k = result.system_gain_dn_per_e;
     let fit_end = 0.7 * (result.saturation_mean_dn - result.dark_mean_dn);
     let ptc = [

@@ -1,20 +1,23 @@
 //! `camsim eval TASK --dataset DIR [--predictions DIR] [--out DIR]`: scores a detector over a
 //! dataset against its ground truth, camsim's own algorithm by default or another tool's
-//! predictions (formats in docs/evaluation.md). The work lives in [`crate::eval`].
+//! predictions (formats in docs/evaluation.md). The work lives in [`camsim::eval`]; the task
+//! names, their help and the parser of the `TASK` argument come from its registry.
 
 use std::path::PathBuf;
 
+use super::progress::{ITEMS_TEMPLATE, TerminalBar};
 use clap::Args;
+use clap::builder::{PossibleValue, PossibleValuesParser};
 
-use crate::error::Result;
-use crate::eval::{self, Task};
+use camsim::error::{Error, Result};
+use camsim::eval;
 
 /// Arguments of `camsim eval`.
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// What to score: edges, corners, blobs, matches, homography, lines or template.
-    #[arg(value_enum)]
-    pub task: Task,
+    /// What to score (one of the registry's tasks).
+    #[arg(value_parser = task_parser(), help = task_help())]
+    pub task: String,
     /// The dataset: a folder written by `camsim render` or `camsim generate`.
     #[arg(long)]
     pub dataset: PathBuf,
@@ -36,21 +39,47 @@ pub struct EvalArgs {
     pub quiet: bool,
 }
 
+/// The `TASK` argument's parser: the registry's names, each with its one-line summary.
+fn task_parser() -> PossibleValuesParser {
+    PossibleValuesParser::new(
+        eval::TASKS
+            .iter()
+            .map(|(name, new)| PossibleValue::new(*name).help(new().describe().summary)),
+    )
+}
+
+/// `What to score: edges, corners, ... or template`, from the registry.
+fn task_help() -> String {
+    let names: Vec<&str> = eval::registry::names().collect();
+    match names.split_last() {
+        Some((last, [])) => format!("What to score: {last}"),
+        Some((last, rest)) => format!("What to score: {} or {last}", rest.join(", ")),
+        None => "What to score".into(),
+    }
+}
+
 /// Runs `camsim eval`.
 pub fn run(args: &EvalArgs) -> Result<()> {
+    let task = eval::find(&args.task).ok_or_else(|| Error::Usage(format!("no eval task `{}`", args.task)))?;
     let out = args.out.clone().unwrap_or_else(|| {
         args.predictions
             .as_ref()
             .unwrap_or(&args.dataset)
             .join("eval")
-            .join(args.task.name())
+            .join(&args.task)
     });
     let options = eval::EvalOptions {
         predictions: args.predictions.clone(),
         overlays: args.overlays,
-        quiet: args.quiet,
+        threads: Some(args.threads.unwrap_or(0) as usize),
     };
-    let report = super::thread_pool(args.threads)?.install(|| eval::run(args.task, &args.dataset, &out, &options))?;
+    let report = eval::run(
+        &*task,
+        &args.dataset,
+        &out,
+        &options,
+        &TerminalBar::new(args.quiet, ITEMS_TEMPLATE),
+    )?;
     if let (Some(pred), Some(m)) = (&args.predictions, report.metrics.get("missing_predictions")) {
         let file = m["file"].as_str().unwrap_or("");
         let keys = m["keys"].as_array().map(Vec::as_slice).unwrap_or_default();

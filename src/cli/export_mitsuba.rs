@@ -1,8 +1,8 @@
 //! `camsim export-mitsuba SCENE --out DIR`: write the scene as a Mitsuba 3 scene
 //! (`DIR/scene.xml`, meshes, textures, `export.json`) that renders camsim's `radiance.exr`.
 
-use crate::error::Result;
-use crate::export::{ExportOptions, export_mitsuba};
+use camsim::error::Result;
+use camsim::export::{ExportOptions, export_mitsuba};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -33,7 +33,7 @@ pub struct ExportMitsubaArgs {
 
 /// Runs `camsim export-mitsuba`.
 pub fn run(args: &ExportMitsubaArgs) -> Result<()> {
-    let mut scene = crate::scene::load(&args.scene)?;
+    let mut scene = camsim::scene::load(&args.scene)?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }

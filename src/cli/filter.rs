@@ -1,17 +1,17 @@
 //! `camsim filter`: applies one of the vision filters to an image and writes the result as a
 //! single-channel float EXR, so the filters can be looked at and checked against other tools
 //! (scripts/opencv_check.py compares them with OpenCV's). The filters live in
-//! [`crate::vision::filter`] and its siblings.
+//! [`camsim::vision::filter`] and its siblings.
 
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use crate::error::{Error, Result};
-use crate::image::Image;
-use crate::image::io::write_exr;
-use crate::vision::filter;
-use crate::vision::gray::{Border, GrayImage};
+use camsim::error::{Error, Result};
+use camsim::image::Image;
+use camsim::image::io::write_exr;
+use camsim::vision::filter;
+use camsim::vision::gray::{Border, GrayImage};
 
 /// The filters `camsim filter` applies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -73,9 +73,9 @@ pub fn run(args: &FilterArgs) -> Result<()> {
     let out = pool.install(|| match args.op {
         FilterOp::Gaussian => filter::gaussian_blur(&image, args.sigma_px, border),
         FilterOp::Box => filter::box_filter(&image, args.radius_px, border),
-        FilterOp::Median => crate::vision::median::median_filter(
+        FilterOp::Median => camsim::vision::median::median_filter(
             &image,
-            &crate::vision::median::MedianOptions {
+            &camsim::vision::median::MedianOptions {
                 radius_px: args.radius_px,
                 ..Default::default()
             },

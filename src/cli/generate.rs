@@ -1,9 +1,9 @@
 //! `camsim generate DATASET.toml --out DIR`: render a procedural dataset, sharded and
 //! resumable (see `docs/datasets.md`).
 
-use crate::dataset::run::{GenerateOptions, generate};
-use crate::dataset::shard::{ShardSource, resolve};
-use crate::error::Result;
+use camsim::dataset::run::{GenerateOptions, generate};
+use camsim::dataset::shard::{ShardSource, resolve};
+use camsim::error::Result;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -36,7 +36,7 @@ pub struct GenerateArgs {
 
 /// Runs `camsim generate`.
 pub fn run(args: &GenerateArgs) -> Result<()> {
-    let spec = crate::dataset::spec::load(&args.dataset)?;
+    let spec = camsim::dataset::spec::load(&args.dataset)?;
     let (shard, source) = resolve(args.shard_index, args.num_shards, |k| std::env::var(k).ok())?;
     if !args.quiet {
         match source {
@@ -49,9 +49,12 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
         out: args.out.clone(),
         resume: args.resume,
         shard,
-        progress: !args.quiet,
     };
-    let r = super::thread_pool(args.threads)?.install(|| generate(&spec, &opts))?;
+    let bar = super::progress::TerminalBar::new(args.quiet, super::progress::FRAMES_TEMPLATE);
+    let r = super::thread_pool(args.threads)?.install(|| generate(&spec, &opts, &bar))?;
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
     let out = args.out.display();
     let which = if shard.count == 1 {
         String::new()

@@ -1,35 +1,23 @@
 //! `camsim meter SCENE`: what the camera's light meter sees and what each exposure mode would
-//! choose. A quick pinhole pre-render of the scene (as [`crate::frame::render_frame`] makes
-//! for a thin lens whose f-number the meter chooses) is metered with every pattern
-//! ([`crate::camera::metering`]), then the scene's exposure program is run
-//! ([`crate::camera::program::ExposureProgram::choose`], which calls
-//! [`crate::camera::exposure::choose_exposure`]) in every mode, with auto ISO off and on.
+//! choose. The frame pipeline's pre-render ([`camsim::frame::meter::pre_render`], the one a
+//! frame meters when the exposure chooses a thin lens's f-number) is metered with every pattern
+//! ([`camsim::camera::metering`]), then the scene's exposure program is run
+//! ([`camsim::camera::program::ExposureProgram::choose`], which calls
+//! [`camsim::camera::exposure::choose_exposure`]) in every mode, with auto ISO off and on.
 //! This file only orchestrates and prints.
 
-use crate::accel::Bvh;
-use crate::camera::Camera;
-use crate::camera::exposure::{AutoIso, ExposureChoice, ExposureMode};
-use crate::camera::metering::{MeteringPattern, image_center};
-use crate::camera::program::ExposureProgram;
-use crate::cli::render::shutter_label;
-use crate::error::{Error, Result};
-use crate::film::Film;
-use crate::integrator::path::PathTracer;
-use crate::scene::{RenderSettings, Scene};
+use super::render::shutter_label;
+use camsim::accel::Bvh;
+use camsim::camera::exposure::{AutoIso, ExposureChoice, ExposureMode};
+use camsim::camera::metering::{MeteringPattern, image_center};
+use camsim::camera::program::ExposureProgram;
+use camsim::error::{Error, Result};
+use camsim::frame::meter::{DEFAULT_SCALE, DEFAULT_SPP, PreRender, pre_render};
+use camsim::scene::Scene;
 use clap::Args;
 use std::fmt::Write;
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// Samples per pixel of the pre-render unless --spp is given (as in [`crate::frame`]).
-pub const DEFAULT_SPP: u32 = 8;
-
-/// Pre-render resolution as a fraction of the scene's unless --scale is given (as in
-/// [`crate::frame`]).
-pub const DEFAULT_SCALE: f64 = 0.25;
-
-/// The smallest pre-render side, pixels (unless the image itself is smaller).
-pub const MIN_SIDE_PX: u32 = 16;
 
 /// The highest ISO of auto ISO when the scene does not turn it on: the scene loader's default
 /// for `auto_iso_max`.
@@ -56,7 +44,7 @@ pub struct MeterArgs {
     pub scale: f64,
 }
 
-/// Runs `camsim meter`: loads the scene, pre-renders it and prints [`report`].
+/// Runs `camsim meter`: loads the scene, pre-renders frame 0 and prints [`report`].
 pub fn run(args: &MeterArgs) -> Result<()> {
     if !(args.scale > 0.0 && args.scale <= 1.0) {
         return Err(Error::Usage(format!(
@@ -64,53 +52,15 @@ pub fn run(args: &MeterArgs) -> Result<()> {
             args.scale
         )));
     }
-    let scene = crate::scene::load(&args.scene)?;
+    let scene = camsim::scene::load(&args.scene)?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
-    let pre = prerender(&scene, args.spp, args.scale);
-    print!("{}", report(&scene, &pre));
-    Ok(())
-}
-
-/// The pre-render that is metered.
-#[derive(Clone, Debug)]
-pub struct Prerender {
-    /// The pinhole camera it was rendered through.
-    pub camera: Camera,
-    /// Its samples per pixel.
-    pub spp: u32,
-    /// Scene radiance, RGB nits.
-    pub film: Film,
-    /// Wall time of the path tracing, seconds.
-    pub render_s: f64,
-}
-
-/// The pre-render size for a `width` x `height` image at `scale`: each side `scale` times the
-/// scene's (rounded down), at least [`MIN_SIDE_PX`] and at most the scene's.
-pub fn prerender_size(width: u32, height: u32, scale: f64) -> (u32, u32) {
-    let side = |n: u32| ((n as f64 * scale) as u32).max(MIN_SIDE_PX).min(n);
-    (side(width), side(height))
-}
-
-/// Renders the scene through a pinhole version of its camera at `scale` of its resolution,
-/// `spp` samples per pixel, the scene's max depth and seed.
-pub fn prerender(scene: &Scene, spp: u32, scale: f64) -> Prerender {
-    let (w, h) = prerender_size(scene.camera.width, scene.camera.height, scale);
-    let mut camera = scene.camera.with_resolution(w, h);
-    camera.thin_lens = None;
     let bvh = Bvh::build(&scene.geometry);
-    let settings = RenderSettings { spp, ..scene.render };
     let start = Instant::now();
-    let film = PathTracer::new(scene, &bvh, scene.render.max_depth)
-        .with_camera(camera.clone())
-        .render(&settings, &|_| {});
-    Prerender {
-        camera,
-        spp,
-        film,
-        render_s: start.elapsed().as_secs_f64(),
-    }
+    let pre = pre_render(&scene, &bvh, 0, args.spp, args.scale);
+    print!("{}", report(&scene, &pre, start.elapsed().as_secs_f64()));
+    Ok(())
 }
 
 /// An f-number as photographers write it: `f/2.8`, `f/8`, `f/11` (one decimal below 10, none
@@ -164,13 +114,14 @@ pub fn auto_iso_for(program: &ExposureProgram) -> AutoIso {
 }
 
 /// What `program` with `mode` and `auto_iso` chooses for the pre-render.
-fn choose(scene: &Scene, pre: &Prerender, program: ExposureProgram) -> ExposureChoice {
-    program.choose(&scene.camera, &pre.film.radiance, pre.film.width, pre.film.height)
+fn choose(scene: &Scene, pre: &PreRender, program: ExposureProgram) -> ExposureChoice {
+    pre.choose(&program, &scene.camera)
 }
 
 /// The printed report: the metered luminance per pattern, then one row per exposure mode with
 /// auto ISO off and on, for the scene's metering pattern. `*` marks the scene's choices.
-pub fn report(scene: &Scene, pre: &Prerender) -> String {
+/// `render_s` is the pre-render's wall time, seconds.
+pub fn report(scene: &Scene, pre: &PreRender, render_s: f64) -> String {
     let cam = &scene.camera;
     let program = cam.exposure;
     let mut s = String::new();
@@ -193,7 +144,7 @@ pub fn report(scene: &Scene, pre: &Prerender) -> String {
     let _ = writeln!(
         s,
         "pre-render: {}x{} px pinhole, {} spp, max depth {}, {:.2} s",
-        pre.film.width, pre.film.height, pre.spp, scene.render.max_depth, pre.render_s
+        pre.film.width, pre.film.height, pre.spp, scene.render.max_depth, render_s
     );
     let _ = writeln!(s);
     let _ = writeln!(s, "metered luminance (cd/m²):");

@@ -1,4 +1,5 @@
-//! The command-line interface: one file per subcommand; no algorithm lives here.
+//! The command-line interface: one file per subcommand; no algorithm lives here. Part of the
+//! `camsim` binary (declared in `main.rs`), not of the library.
 
 pub mod check;
 pub mod demo;
@@ -9,6 +10,7 @@ pub mod filter;
 pub mod generate;
 pub mod meter;
 pub mod optics;
+pub mod progress;
 pub mod render;
 pub mod verify;
 
@@ -52,11 +54,22 @@ pub enum Command {
 
 /// The worker pool of a command's `--threads` (`None`: all cores). The output of every
 /// command is identical for any count.
-pub(crate) fn thread_pool(threads: Option<u32>) -> crate::error::Result<rayon::ThreadPool> {
+pub(crate) fn thread_pool(threads: Option<u32>) -> camsim::error::Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0) as usize)
         .build()
-        .map_err(|e| crate::error::Error::Runtime(format!("cannot start worker threads: {e}")))
+        .map_err(|e| camsim::error::Error::Threads(e.to_string()))
+}
+
+/// The process exit code for `error`: 2 for bad input or usage (a file's content, a flag, a
+/// path that does not exist), 1 for runtime failures.
+pub fn exit_code(error: &camsim::error::Error) -> i32 {
+    use camsim::error::Error;
+    match error {
+        Error::Input { .. } | Error::Usage(_) => 2,
+        Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => 2,
+        Error::Io { .. } | Error::Format { .. } | Error::Encode { .. } | Error::Dataset { .. } | Error::Threads(_) => 1,
+    }
 }
 
 /// Runs the CLI on the process arguments; returns the exit code (0 ok, 1 runtime failure,
@@ -87,7 +100,39 @@ pub fn main() -> i32 {
         Ok(()) => 0,
         Err(e) => {
             eprintln!("error: {e}");
-            e.exit_code()
+            exit_code(&e)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::exit_code;
+    use camsim::error::Error;
+
+    #[test]
+    fn bad_input_exits_2_and_runtime_failures_1() {
+        let missing = std::io::Error::from(std::io::ErrorKind::NotFound);
+        let denied = std::io::Error::from(std::io::ErrorKind::PermissionDenied);
+        assert_eq!(exit_code(&Error::Usage("x".into())), 2);
+        assert_eq!(exit_code(&Error::at_offset("a.toml".as_ref(), "k = 1", 0, "bad")), 2);
+        assert_eq!(exit_code(&Error::io("a.toml", missing)), 2);
+        assert_eq!(exit_code(&Error::io("a.toml", denied)), 1);
+        let path = std::path::PathBuf::from("f");
+        let message = String::from("m");
+        for e in [
+            Error::Format {
+                path: path.clone(),
+                message: message.clone(),
+            },
+            Error::Encode {
+                path: path.clone(),
+                message: message.clone(),
+            },
+            Error::Dataset { path, message },
+            Error::Threads("no threads".into()),
+        ] {
+            assert_eq!(exit_code(&e), 1, "{e}");
         }
     }
 }

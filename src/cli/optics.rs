@@ -1,10 +1,10 @@
 //! `camsim optics`: a thin-lens calculator (field of view, depth of field, circle of confusion,
 //! diffraction) for a focal length, f-number, focus distance and sensor format. The math lives
-//! in [`crate::camera::optics`].
+//! in [`camsim::camera::optics`].
 
-use crate::camera::lens::{SENSOR_FORMATS, sensor_format};
-use crate::camera::optics;
-use crate::error::{Error, Result};
+use camsim::camera::lens::{SENSOR_FORMATS, sensor_format};
+use camsim::camera::optics;
+use camsim::error::{Error, Result};
 use clap::Args;
 use std::fmt::Write;
 

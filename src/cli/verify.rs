@@ -1,6 +1,6 @@
 //! `camsim verify DIR`: check a generated dataset against its manifests.
 
-use crate::error::{Error, Result};
+use camsim::error::{Error, Result};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -13,7 +13,7 @@ pub struct VerifyArgs {
 
 /// Runs `camsim verify`: exit 0 when intact, 1 listing every mismatch.
 pub fn run(args: &VerifyArgs) -> Result<()> {
-    let r = crate::dataset::verify::verify(&args.dir)?;
+    let r = camsim::dataset::verify::verify(&args.dir)?;
     let dir = args.dir.display();
     if !r.notes.is_empty() {
         println!("note: not part of the dataset (not checked): {}", r.notes.join(", "));
@@ -32,8 +32,8 @@ pub fn run(args: &VerifyArgs) -> Result<()> {
     for p in &r.problems {
         println!("mismatch: {p}");
     }
-    Err(Error::Runtime(format!(
-        "{dir}: {} problem(s) ({summary})",
-        r.problems.len()
-    )))
+    Err(Error::Dataset {
+        path: args.dir.clone(),
+        message: format!("{} problem(s) ({summary})", r.problems.len()),
+    })
 }

@@ -1,27 +1,39 @@
-//! The look of a generated scene: drawn materials and textures as scene-file text, and the
-//! number formatting of the generated files.
+//! The look of a generated scene: drawn materials and textures as scene descriptions, and the
+//! rounding of the numbers a generated scene holds.
 
-use crate::dataset::draws::Draws;
 use crate::dataset::spec::{DatasetSpec, MaterialKind, TextureKind};
+use crate::random::RandomStream;
+use crate::scene::desc::{MaterialDesc, Sp, TextureDesc, sp};
 use glam::DVec3;
 
-/// A drawn material's keys (after its `[materials.NAME]` header).
-pub fn material(spec: &DatasetSpec, d: &mut Draws) -> String {
+/// A drawn material (a `[materials.NAME]` table).
+pub fn material(spec: &DatasetSpec, d: &mut RandomStream) -> MaterialDesc {
     let ms = &spec.materials;
     let weights: Vec<f64> = ms.types.iter().map(|(_, w)| *w).collect();
     let kind = ms.types[d.weighted(&weights)].0;
-    let albedo = |d: &mut Draws| -> String {
+    let of_type = |kind: &str| MaterialDesc {
+        kind: sp(kind.to_string()),
+        ..Default::default()
+    };
+    // A texture (with the materials' texture probability) or a plain colour.
+    let albedo = |m: &mut MaterialDesc, d: &mut RandomStream| {
         if d.chance(ms.texture_probability) {
-            format!("albedo_texture = {}", texture(spec, d, 1.0))
+            m.albedo_texture = Some(sp(texture(spec, d, 1.0)));
         } else {
-            format!("albedo = {}", v3(colour(d)))
+            m.albedo = Some(vec3(colour(d)));
         }
     };
     match kind {
-        MaterialKind::Lambertian => format!("type = \"lambertian\"\n{}", albedo(d)),
+        MaterialKind::Lambertian => {
+            let mut m = of_type("lambertian");
+            albedo(&mut m, d);
+            m
+        }
         MaterialKind::Plastic => {
-            let a = albedo(d);
-            format!("type = \"plastic\"\n{a}\nroughness = {}", num(d.range(ms.roughness)))
+            let mut m = of_type("plastic");
+            albedo(&mut m, d);
+            m.roughness = Some(f(ms.roughness.draw(d)));
+            m
         }
         MaterialKind::Conductor => {
             // Gold, copper, silver, aluminium, iron (linear RGB reflectance at normal incidence).
@@ -32,65 +44,73 @@ pub fn material(spec: &DatasetSpec, d: &mut Draws) -> String {
                 [0.91, 0.92, 0.92],
                 [0.56, 0.57, 0.58],
             ];
-            let c = DVec3::from_array(METALS[d.index(METALS.len())]);
-            format!(
-                "type = \"conductor\"\ncolor = {}\nroughness = {}",
-                v3(c),
-                num(d.range(ms.roughness))
-            )
+            let mut m = of_type("conductor");
+            m.color = Some(vec3(DVec3::from_array(METALS[d.index(METALS.len())])));
+            m.roughness = Some(f(ms.roughness.draw(d)));
+            m
         }
         MaterialKind::Mirror => {
-            let g = d.between(0.85, 0.98);
-            format!("type = \"mirror\"\ncolor = {}", v3(DVec3::splat(g)))
+            let mut m = of_type("mirror");
+            m.color = Some(vec3(DVec3::splat(d.between(0.85, 0.98))));
+            m
         }
     }
 }
 
 /// A random albedo: each channel in [0.05, 0.85] (linear).
-fn colour(d: &mut Draws) -> DVec3 {
+fn colour(d: &mut RandomStream) -> DVec3 {
     DVec3::new(d.between(0.05, 0.85), d.between(0.05, 0.85), d.between(0.05, 0.85))
 }
 
-/// A drawn texture as an inline table; `repeat` multiplies its uv scale (the ground's cells).
-pub fn texture(spec: &DatasetSpec, d: &mut Draws, repeat: f64) -> String {
+/// A drawn texture (an `albedo_texture` inline table); `repeat` multiplies its uv scale (the
+/// ground's cells).
+pub fn texture(spec: &DatasetSpec, d: &mut RandomStream, repeat: f64) -> TextureDesc {
     let ms = &spec.materials;
     let kind = ms.textures[d.index(ms.textures.len())];
     let (a, b) = (colour(d), colour(d));
+    let uv_scale = |n: f64| {
+        let n = q(n) as f32;
+        Some(sp(vec![n, n]))
+    };
+    let two_colours = |kind: &str| TextureDesc {
+        kind: sp(kind.to_string()),
+        color_a: Some(vec3(a)),
+        color_b: Some(vec3(b)),
+        ..Default::default()
+    };
     match kind {
-        TextureKind::Checker => {
-            let n = num(d.int(2, 12) as f64 * repeat);
-            format!(
-                "{{ type = \"checker\", color_a = {}, color_b = {}, uv_scale = [{n}, {n}] }}",
-                v3(a),
-                v3(b)
-            )
-        }
+        TextureKind::Checker => TextureDesc {
+            uv_scale: uv_scale(d.int(2, 12) as f64 * repeat),
+            ..two_colours("checker")
+        },
         TextureKind::Grid => {
-            let n = num(d.int(2, 10) as f64 * repeat);
-            let w = num(d.between(0.02, 0.15));
-            format!(
-                "{{ type = \"grid\", color_a = {}, color_b = {}, line_width = {w}, uv_scale = [{n}, {n}] }}",
-                v3(a),
-                v3(b)
-            )
+            let n = d.int(2, 10) as f64 * repeat;
+            TextureDesc {
+                line_width: Some(f(d.between(0.02, 0.15))),
+                uv_scale: uv_scale(n),
+                ..two_colours("grid")
+            }
         }
         TextureKind::Noise => {
-            let n = num(d.between(1.0, 6.0) * repeat);
+            let n = d.between(1.0, 6.0) * repeat;
             let octaves = d.int(2, 6);
             let seed = d.next_u64() as u32;
-            format!(
-                "{{ type = \"noise\", color_a = {}, color_b = {}, octaves = {octaves}, seed = {seed}, uv_scale = [{n}, {n}] }}",
-                v3(a),
-                v3(b)
-            )
+            TextureDesc {
+                octaves: Some(sp(octaves as i64)),
+                seed: Some(sp(seed as i64)),
+                uv_scale: uv_scale(n),
+                ..two_colours("noise")
+            }
         }
         TextureKind::Image => {
             let path = &ms.images[d.index(ms.images.len())];
-            let n = num(d.int(1, 4) as f64 * repeat);
-            format!(
-                "{{ type = \"image\", path = {}, srgb = true, uv_scale = [{n}, {n}] }}",
-                crate::dataset::spec::toml_string(path)
-            )
+            TextureDesc {
+                kind: sp("image".into()),
+                path: Some(sp(path.to_string_lossy().into_owned())),
+                srgb: Some(sp(true)),
+                uv_scale: uv_scale(d.int(1, 4) as f64 * repeat),
+                ..Default::default()
+            }
         }
     }
 }
@@ -114,9 +134,21 @@ pub fn num(x: f64) -> String {
     if s == "-0.0" { "0.0".to_string() } else { s }
 }
 
-/// `[x, y, z]`.
-pub fn v3(v: DVec3) -> String {
-    format!("[{}, {}, {}]", num(v.x), num(v.y), num(v.z))
+/// `x` rounded to 6 decimals (correctly, as [`num`] writes it; -0 becomes +0): the number a
+/// generated scene holds, the same as the scene-file text of earlier versions held, so that a
+/// dataset renders to the same bytes.
+pub fn q(x: f64) -> f64 {
+    num(x).parse().unwrap_or(x)
+}
+
+/// A scene-file f32 value: `x` rounded by [`q`].
+pub fn f(x: f64) -> Sp<f32> {
+    sp(q(x) as f32)
+}
+
+/// `[x, y, z]`, each rounded by [`q`].
+pub fn vec3(v: DVec3) -> Sp<Vec<f32>> {
+    sp(vec![q(v.x) as f32, q(v.y) as f32, q(v.z) as f32])
 }
 
 #[cfg(test)]
@@ -129,5 +161,13 @@ mod tests {
         assert_eq!(num(-0.0000001), "0.0");
         assert_eq!(num(2.5), "2.5");
         assert_eq!(num(1.0 / 3.0), "0.333333");
+    }
+
+    #[test]
+    fn numbers_are_rounded_to_six_decimals() {
+        assert_eq!(q(1.0 / 3.0), 0.333333);
+        assert_eq!(q(-0.0000001).to_bits(), 0f64.to_bits());
+        assert_eq!(q(2.5), 2.5);
+        assert_eq!(*f(0.1234567).get_ref(), 0.123457f32);
     }
 }

@@ -110,10 +110,10 @@ impl RunLock {
                 path: path.to_path_buf(),
             });
         }
-        Err(Error::Runtime(format!(
-            "{}: the lock file keeps being replaced by another process",
-            path.display()
-        )))
+        Err(Error::Dataset {
+            path: path.to_path_buf(),
+            message: "the lock file keeps being replaced by another process".to_string(),
+        })
     }
 }
 
@@ -142,7 +142,7 @@ mod tests {
         // flock locks belong to the open file, so a second open in this process is refused
         // as another process would be.
         let e = RunLock::acquire(&path, "shard 0/1").unwrap_err();
-        assert_eq!(e.exit_code(), 2);
+        assert!(matches!(e, Error::Usage(_)), "{e}");
         let msg = e.to_string();
         assert!(
             msg.contains(&format!("process {}", std::process::id())) && msg.contains("shard 0/1"),

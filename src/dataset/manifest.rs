@@ -136,8 +136,10 @@ pub fn sequence_manifest(dir: &Path, sequence: u32, frames: u32) -> Result<Seque
 
 /// Pretty JSON with a final newline.
 pub fn to_json<T: Serialize>(value: &T, what: &Path) -> Result<Vec<u8>> {
-    let mut s = serde_json::to_string_pretty(value)
-        .map_err(|e| Error::Runtime(format!("{}: cannot encode: {e}", what.display())))?;
+    let mut s = serde_json::to_string_pretty(value).map_err(|e| Error::Encode {
+        path: what.to_path_buf(),
+        message: format!("cannot encode: {e}"),
+    })?;
     s.push('\n');
     Ok(s.into_bytes())
 }
@@ -145,8 +147,10 @@ pub fn to_json<T: Serialize>(value: &T, what: &Path) -> Result<Vec<u8>> {
 /// Reads a JSON manifest (a regular file of at most [`crate::input::TEXT_MAX_BYTES`]).
 pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
     let bytes = crate::input::read_bytes(path, "camsim manifest", crate::input::TEXT_MAX_BYTES)?;
-    serde_json::from_slice(&bytes)
-        .map_err(|e| Error::Runtime(format!("{}: not a camsim manifest: {e}", path.display())))
+    serde_json::from_slice(&bytes).map_err(|e| Error::Format {
+        path: path.to_path_buf(),
+        message: format!("not a camsim manifest: {e}"),
+    })
 }
 
 /// Writes `manifest.json` and then `DONE` (holding the manifest's SHA-256) into the sequence

@@ -1,20 +1,21 @@
 //! `camsim generate`'s work: render this shard's sequences of a dataset into `DIR`, resumably.
 //!
-//! Per sequence `i` (in `DIR/sequence_NNNNNN/`): `scene.toml` (the generated scene), each
-//! frame through [`bundle::write_frame`] (a frame folder that exists is complete), then
-//! `annotations.json`, `manifest.json` and last the `DONE` marker. A run that finds every
-//! sequence of the dataset done writes the top-level `DIR/manifest.json`. Nothing is kept
-//! from one frame or sequence to the next, so memory stays constant over a long run.
+//! Per sequence `i` (in `DIR/sequence_NNNNNN/`): `scene.toml` (the generated scene), its
+//! frames through the frame pipeline ([`render_sequence`]: a frame folder that exists is
+//! complete and kept), with `annotations.json`, then `manifest.json` and last the `DONE`
+//! marker. A run that finds every sequence of the dataset done writes the top-level
+//! `DIR/manifest.json`. Only a sequence's COCO records are kept while it renders, nothing from
+//! one sequence to the next, so memory stays constant over a long run.
 
-use crate::accel::Bvh;
-use crate::dataset::bundle;
 use crate::dataset::generate::{sequence_dir_name, sequence_scene};
 use crate::dataset::lock::{RunLock, sequence_lock_path, shard_lock_path};
 use crate::dataset::manifest::{self, DATASET_COPY, DONE};
 use crate::dataset::shard::Shard;
 use crate::dataset::spec::DatasetSpec;
 use crate::error::{Error, Result};
-use indicatif::{ProgressBar, ProgressStyle};
+use crate::frame::names::frame_dir_name;
+use crate::frame::sequence::{ProgressUnit, SequenceOptions, render_sequence};
+use crate::progress::Progress;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -27,8 +28,6 @@ pub struct GenerateOptions {
     pub resume: bool,
     /// The shard to render.
     pub shard: Shard,
-    /// Show a progress bar.
-    pub progress: bool,
 }
 
 /// What a run did.
@@ -46,7 +45,7 @@ pub struct GenerateReport {
     pub dataset_done: u32,
     /// The top-level manifest, when every sequence is done.
     pub manifest: Option<PathBuf>,
-    /// Non-fatal findings (objects that did not fit).
+    /// Non-fatal findings (objects that did not fit), for the caller to show.
     pub warnings: Vec<String>,
     /// Wall time, seconds.
     pub seconds: f64,
@@ -57,8 +56,10 @@ pub fn is_done(dir: &Path) -> bool {
     dir.join(DONE).is_file()
 }
 
-/// Renders the sequences of `opts.shard` of `spec` into `opts.out`.
-pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions) -> Result<GenerateReport> {
+/// Renders the sequences of `opts.shard` of `spec` into `opts.out`. `progress` is told the
+/// frames still to render ([`Progress::start`], labelled `generating` or `generating shard
+/// I/N`), then each frame written.
+pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions, progress: &dyn Progress) -> Result<GenerateReport> {
     let start = Instant::now();
     let out = &opts.out;
     if out.exists() && !out.is_dir() {
@@ -109,26 +110,15 @@ pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions) -> Result<GenerateRe
         if is_done(&dir) {
             report.already_done += 1;
         } else {
-            todo += (0..m)
-                .filter(|&k| !dir.join(bundle::frame_dir_name(k)).is_dir())
-                .count() as u64;
+            todo += (0..m).filter(|&k| !dir.join(frame_dir_name(k)).is_dir()).count() as u64;
         }
     }
-    let bar = if opts.progress {
-        ProgressBar::new(todo)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{prefix} [{bar:32}] {pos}/{len} frames {per_sec} eta {eta}")
-            .expect("static template")
-            .progress_chars("=> "),
-    );
-    bar.set_prefix(if opts.shard.count == 1 {
+    let label = if opts.shard.count == 1 {
         "generating".to_string()
     } else {
         format!("generating {}", opts.shard.label())
-    });
+    };
+    progress.start(todo, &label);
 
     for &i in &mine {
         let name = sequence_dir_name(i);
@@ -142,15 +132,12 @@ pub fn generate(spec: &DatasetSpec, opts: &GenerateOptions) -> Result<GenerateRe
             }
             continue;
         }
-        let (frames, warnings) = sequence(spec, i, &dir, &bar)?;
-        for w in &warnings {
-            bar.suspend(|| eprintln!("warning: {w}"));
-        }
+        let (frames, warnings) = sequence(spec, i, &dir, progress)?;
         report.warnings.extend(warnings);
         report.frames_rendered += frames;
         report.finished += 1;
     }
-    bar.finish_and_clear();
+    progress.finish();
 
     report.dataset_done = (0..spec.sequences)
         .filter(|&i| is_done(&out.join(sequence_dir_name(i))))
@@ -180,19 +167,21 @@ fn check_or_write_copy(spec: &DatasetSpec, out: &Path) -> Result<()> {
 
 /// Renders (the rest of) sequence `i` into `dir` and finishes it; returns the frames rendered
 /// and the generator's warnings.
-fn sequence(spec: &DatasetSpec, i: u32, dir: &Path, bar: &ProgressBar) -> Result<(u64, Vec<String>)> {
+fn sequence(spec: &DatasetSpec, i: u32, dir: &Path, progress: &dyn Progress) -> Result<(u64, Vec<String>)> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     remove_temporaries(dir)?;
     let generated = sequence_scene(spec, i);
     let scene_path = dir.join("scene.toml");
-    let scene = crate::scene::load_str(&generated.toml, &scene_path, dir).map_err(|e| {
-        Error::Runtime(format!(
+    let text = generated.toml();
+    let scene = crate::scene::load_desc(&generated.desc, &scene_path, dir).map_err(|e| Error::Dataset {
+        path: dir.to_path_buf(),
+        message: format!(
             "sequence {i}: the generated scene is invalid (a bug in camsim's generator; please report it with \
              the dataset file): {e}"
-        ))
+        ),
     })?;
     match crate::input::read_bytes_optional(&scene_path, "generated scene file", crate::input::TEXT_MAX_BYTES)? {
-        Some(old) if old == generated.toml.as_bytes() => {}
+        Some(old) if old == text.as_bytes() => {}
         Some(_) => {
             return Err(Error::Usage(format!(
                 "{}: differs from the scene this camsim generates for sequence {i} (made by another camsim \
@@ -201,22 +190,17 @@ fn sequence(spec: &DatasetSpec, i: u32, dir: &Path, bar: &ProgressBar) -> Result
                 dir.display()
             )));
         }
-        None => crate::image::io::write_atomic(&scene_path, generated.toml.as_bytes())?,
+        None => crate::image::io::write_atomic(&scene_path, text.as_bytes())?,
     }
-    let bvh = Bvh::build(&scene.geometry);
-    let mut rendered = 0;
-    for k in 0..spec.frames_per_sequence {
-        let frame_dir = dir.join(bundle::frame_dir_name(k));
-        if frame_dir.is_dir() {
-            continue;
-        }
-        bundle::write_frame(&scene, &bvh, k, &frame_dir, &|_| {})?;
-        rendered += 1;
-        bar.inc(1);
-    }
-    bundle::write_annotations(&scene, dir, spec.frames_per_sequence)?;
+    let options = SequenceOptions {
+        truth: true,
+        single_frame_in_place: false,
+        keep_existing: true,
+        progress: ProgressUnit::Frames,
+    };
+    let rendered = render_sequence(&scene, dir, &options, progress)?.frames_rendered;
     manifest::finish_sequence(dir, i, spec.frames_per_sequence)?;
-    Ok((rendered, generated.warnings))
+    Ok((rendered as u64, generated.warnings))
 }
 
 /// Removes what an interrupted (or concurrent) run leaves in a sequence folder: partial frame

@@ -2,10 +2,10 @@
 //! with the recorded SHA-256 and size, nothing else lies under the sequence folders, and the
 //! top-level manifest matches the sequence manifests and `dataset.toml`.
 
-use crate::dataset::bundle::frame_dir_name;
 use crate::dataset::generate::sequence_dir_name;
 use crate::dataset::manifest::{self, DATASET_COPY, DONE, DatasetManifest, MANIFEST, SEQUENCE_META, SequenceManifest};
 use crate::error::{Error, Result};
+use crate::frame::names::frame_dir_name;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
@@ -136,21 +136,29 @@ fn unreadable(rel: &str, e: &Error) -> String {
     }
 }
 
+/// Why a path a manifest names is not read.
+#[derive(Debug, thiserror::Error)]
+enum NotRead {
+    /// `..` or an absolute path.
+    #[error("the manifest names a path outside the sequence folder: not read")]
+    Outside,
+    /// A symbolic link that resolves to this path, outside the dataset.
+    #[error("a symbolic link to {}, outside the dataset: not read", .0.display())]
+    Link(PathBuf),
+}
+
 /// Where the manifest's relative path `rel` lies in the sequence folder `dir` of the dataset
 /// `root`, or why it is not read: a path that leaves the folder (`..`, absolute), or a
 /// symbolic link that resolves outside the dataset.
-fn dataset_path(root: &Path, dir: &Path, rel: &str) -> std::result::Result<PathBuf, String> {
+fn dataset_path(root: &Path, dir: &Path, rel: &str) -> std::result::Result<PathBuf, NotRead> {
     if !manifest::is_inside(rel) {
-        return Err("the manifest names a path outside the sequence folder: not read".into());
+        return Err(NotRead::Outside);
     }
     let path = dir.join(rel);
     if let (Ok(real), Ok(base)) = (path.canonicalize(), root.canonicalize())
         && !real.starts_with(&base)
     {
-        return Err(format!(
-            "a symbolic link to {}, outside the dataset: not read",
-            real.display()
-        ));
+        return Err(NotRead::Link(real));
     }
     Ok(path)
 }

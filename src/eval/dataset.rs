@@ -4,12 +4,15 @@
 //!
 //! A frame is any folder named `frame_NNNNNN` that holds `image.png`, `truth.exr` and
 //! `labels.json` (what `camsim render` and `camsim generate` write, see
-//! `docs/ground-truth.md`). Its key is its path relative to the dataset root, with `/`.
+//! `docs/ground-truth.md`), read through the frame bundle's reader
+//! ([`crate::frame::bundle::FrameFolder`]). Its key is its path relative to the dataset root,
+//! with `/`.
 
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::image::layers::read_layers_exr;
+use crate::frame::bundle::{FrameFolder, is_frame_folder};
+use crate::frame::names::*;
 use crate::truth::labels::ObjectTruth;
 use crate::vision::gray::GrayImage;
 
@@ -116,11 +119,7 @@ fn collect_frames(root: &Path, dir: &Path, out: &mut Vec<EvalFrame>, depth: usiz
     subdirs.sort();
     for sub in subdirs {
         let name = sub.file_name().and_then(|n| n.to_str()).unwrap_or("");
-        let is_frame = name.starts_with("frame_")
-            && ["image.png", "truth.exr", "labels.json"]
-                .iter()
-                .all(|f| sub.join(f).is_file());
-        if is_frame {
+        if is_frame_folder(&sub) {
             let rel = sub.strip_prefix(root).unwrap_or(&sub);
             let key = rel
                 .components()
@@ -180,71 +179,31 @@ pub struct FrameData {
     pub objects: Vec<ObjectTruth>,
 }
 
-#[derive(serde::Deserialize)]
-struct LabelsFile {
-    objects: Vec<ObjectTruth>,
-}
-
 impl FrameData {
     /// Loads `image.png`, `truth.exr` and `labels.json` of `frame`.
     pub fn load(frame: &EvalFrame) -> Result<Self> {
-        let image_path = frame.dir.join("image.png");
-        let bytes = crate::input::read_bytes(&image_path, "PNG image", crate::input::BINARY_MAX_BYTES)?;
-        let decoded = image::load_from_memory(&bytes)
-            .map_err(|e| Error::Input {
-                file: image_path.clone(),
-                line: 0,
-                column: 0,
-                message: format!("cannot decode the image: {e}"),
-            })?
-            .to_rgb8();
-        let (width, height) = (decoded.width() as usize, decoded.height() as usize);
-        let rgb = decoded.into_raw();
+        let folder = FrameFolder::new(&frame.dir);
+        let image = folder.image()?;
+        let (width, height) = (image.width as usize, image.height as usize);
+        let rgb = image.rgb;
         let gray = GrayImage::from_rgb8(width, height, &rgb);
-
-        let truth_path = frame.dir.join("truth.exr");
-        let layers = read_layers_exr(&truth_path)?;
-        if (layers.width as usize, layers.height as usize) != (width, height) {
-            return Err(Error::Runtime(format!(
-                "{}: {}x{} but image.png is {width}x{height}",
-                truth_path.display(),
-                layers.width,
-                layers.height
-            )));
-        }
-        let u32_plane = |name: &str| -> Result<Vec<u32>> {
-            layers
-                .u32(name)
-                .map(|p| p.to_vec())
-                .ok_or_else(|| Error::Runtime(format!("{}: no u32 channel `{name}`", truth_path.display())))
-        };
-        let f32_plane = |name: &str| -> Result<Vec<f32>> {
-            layers
-                .f32(name)
-                .map(|p| p.to_vec())
-                .ok_or_else(|| Error::Runtime(format!("{}: no f32 channel `{name}`", truth_path.display())))
-        };
-        let flag = |name: &str| -> Result<Vec<bool>> { Ok(u32_plane(name)?.into_iter().map(|v| v != 0).collect()) };
+        let truth = folder.truth_sized(image.width, image.height)?;
+        let u32_plane = |name: &str| -> Result<Vec<u32>> { Ok(truth.u32(name)?.to_vec()) };
+        let f32_plane = |name: &str| -> Result<Vec<f32>> { Ok(truth.f32(name)?.to_vec()) };
+        let flag = |name: &str| -> Result<Vec<bool>> { Ok(truth.u32(name)?.iter().map(|&v| v != 0).collect()) };
         let boundary = BoundaryTruth {
-            any: flag("boundary.any")?,
-            depth: flag("boundary.depth")?,
-            normal: flag("boundary.normal")?,
-            instance: flag("boundary.instance")?,
-            albedo: flag("boundary.albedo")?,
+            any: flag(BOUNDARY_ANY)?,
+            depth: flag(BOUNDARY_DEPTH)?,
+            normal: flag(BOUNDARY_NORMAL)?,
+            instance: flag(BOUNDARY_INSTANCE)?,
+            albedo: flag(BOUNDARY_ALBEDO)?,
         };
-        let labels_path = frame.dir.join("labels.json");
-        let text = crate::input::read_text(&labels_path, "camsim labels.json", crate::input::TEXT_MAX_BYTES)?;
-        let labels: LabelsFile = serde_json::from_str(&text).map_err(|e| Error::Input {
-            file: labels_path.clone(),
-            line: e.line(),
-            column: e.column(),
-            message: format!("not a camsim labels.json: {e}"),
-        })?;
-        let (ar, ag, ab) = (f32_plane("albedo.R")?, f32_plane("albedo.G")?, f32_plane("albedo.B")?);
-        let albedo_luminance = ar
+        let labels = folder.labels()?;
+        let [ar, ag, ab] = ALBEDO.map(|n| truth.f32(n));
+        let albedo_luminance = ar?
             .iter()
-            .zip(&ag)
-            .zip(&ab)
+            .zip(ag?)
+            .zip(ab?)
             .map(|((r, g), b)| 0.2126 * r + 0.7152 * g + 0.0722 * b)
             .collect();
         Ok(Self {
@@ -254,11 +213,11 @@ impl FrameData {
             gray,
             rgb,
             boundary,
-            instance_id: u32_plane("instance_id")?,
-            flow_fwd: (f32_plane("flow_fwd.U")?, f32_plane("flow_fwd.V")?),
-            occlusion_fwd: u32_plane("occlusion_fwd")?,
-            flow_bwd: (f32_plane("flow_bwd.U")?, f32_plane("flow_bwd.V")?),
-            occlusion_bwd: u32_plane("occlusion_bwd")?,
+            instance_id: u32_plane(INSTANCE_ID)?,
+            flow_fwd: (f32_plane(FLOW_FWD[0])?, f32_plane(FLOW_FWD[1])?),
+            occlusion_fwd: u32_plane(OCCLUSION_FWD)?,
+            flow_bwd: (f32_plane(FLOW_BWD[0])?, f32_plane(FLOW_BWD[1])?),
+            occlusion_bwd: u32_plane(OCCLUSION_BWD)?,
             objects: labels.objects,
         })
     }

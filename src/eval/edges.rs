@@ -13,20 +13,20 @@
 //! largest level. Thresholds at `k / 100` of full scale would score a 0/1 map, or a 16-bit map
 //! below level 655, as empty.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 use serde_json::json;
 
-use super::dataset::{EvalDataset, FrameData};
+use super::dataset::{EvalDataset, EvalFrame, FrameData};
 use super::predictions::read_edge_png;
-use super::report::{Headline, TaskReport, fmt3};
-use super::{EvalOptions, overlay_file, progress, source};
+use super::report::{Headline, fmt3};
+use super::task::{Context, Scores, Task, TaskInfo, Walk};
 use crate::error::{Error, Result};
-use crate::metrics::edge_summary::aggregate_edges;
+use crate::metrics::edge_summary::{EdgeBenchmark, edge_benchmark};
 use crate::metrics::edges::{
-    CauseMask, EdgeBenchmarkOptions, correspond_pixels, evaluate_soft_edges, evaluate_soft_edges_at, level_thresholds,
-    max_dist_px,
+    CauseMask, EdgeBenchmarkOptions, EdgeImageEval, correspond_pixels, level_thresholds, max_dist_px, soft_edge_eval,
+    soft_edge_eval_at,
 };
 use crate::metrics::thin::thin_mask;
 use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay};
@@ -65,66 +65,75 @@ pub fn canny_ladder(image: &GrayImage, options: &CannyOptions) -> GrayImage {
     out
 }
 
-/// Scores edge maps over `dataset` (camsim's Canny, or `edges.png` predictions).
-pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Result<TaskReport> {
-    let bench = EdgeBenchmarkOptions {
-        normalise_by_max: false,
-        thresholds: THRESHOLDS,
-        ..Default::default()
-    };
-    let canny_options = CannyOptions::default();
-    let bar = progress(dataset.frames.len(), "eval edges", options.quiet);
-    let mut per_image = Vec::new();
-    let mut kept = Vec::new();
-    let mut notes = Vec::new();
-    let mut missing = 0;
-    // Predictions: a first pass over the maps collects their levels, which set the sweep.
-    let sweep = match &options.predictions {
-        None => None,
-        Some(pred) => {
-            let mut levels = std::collections::BTreeSet::new();
-            for frame in &dataset.frames {
-                let path = pred.join(&frame.key).join("edges.png");
-                if let Some(m) = read_edge_png_any_size(&path)? {
-                    levels.extend(
-                        m.data
-                            .iter()
-                            .filter(|v| v.is_finite() && **v > 0.0)
-                            .map(|v| v.to_bits()),
-                    );
-                }
-            }
-            let levels: Vec<f32> = levels.into_iter().map(f32::from_bits).collect();
-            let thresholds = level_thresholds(&levels, THRESHOLDS);
-            match (levels.len(), thresholds.first()) {
-                (_, None) => notes.push("every edges.png is empty (no non-zero pixel): nothing is predicted".into()),
-                (n, Some(_)) if n <= THRESHOLDS => notes.push(format!(
-                    "edges.png: {n} distinct non-zero level(s) over the dataset, each one a threshold"
-                )),
-                (n, Some(_)) => notes.push(format!(
-                    "edges.png: {n} distinct non-zero levels over the dataset; thresholds k/{} of the largest, {}",
-                    THRESHOLDS + 1,
-                    fmt3(levels[n - 1] as f64)
-                )),
-            }
-            // An all-empty dataset still gets one curve point (nothing predicted).
-            Some(if thresholds.is_empty() { vec![1.0] } else { thresholds })
+/// `camsim eval edges`: camsim's Canny ladder ([`canny_ladder`]) or `edges.png` predictions
+/// against the boundary truth.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Edges;
+
+/// The running totals of [`Edges`].
+pub struct EdgesState {
+    bench: EdgeBenchmarkOptions,
+    canny: CannyOptions,
+    /// The thresholds of the predictions' sweep (None: camsim's own map, `k / 100`).
+    sweep: Option<Vec<f64>>,
+    per_image: Vec<EdgeImageEval>,
+    /// The dataset folder (named by an error of the summary).
+    root: PathBuf,
+    /// The frames that get an overlay, with their maps (drawn at the ODS threshold).
+    kept: Vec<(String, FrameData, GrayImage)>,
+}
+
+impl Task for Edges {
+    type Frame = ();
+    type State = EdgesState;
+
+    fn info(&self) -> TaskInfo {
+        TaskInfo {
+            name: "edges",
+            summary: "Edge maps vs the boundary truth (BSDS: ODS, OIS, AP)",
+            algorithm: "canny (hysteresis ladder)",
+            prediction_file: "edges.png",
+            missing_note: "frame(s) had no edges.png: scored as empty maps",
+            walk: Walk::Frames,
         }
-    };
-    for frame in &dataset.frames {
-        let data = FrameData::load(frame)?;
-        let map = match &options.predictions {
-            None => canny_ladder(&data.gray, &canny_options),
-            Some(pred) => {
-                let path = pred.join(&frame.key).join("edges.png");
-                match read_edge_png(&path, data.width, data.height)? {
-                    Some(m) => m,
-                    None => {
-                        missing += 1;
-                        GrayImage::new(data.width, data.height)
-                    }
+    }
+
+    fn start(&self, dataset: &EvalDataset, cx: &mut Context<'_>) -> Result<EdgesState> {
+        let sweep = match cx.predictions() {
+            None => None,
+            Some(pred) => Some(prediction_sweep(dataset, pred, cx)?),
+        };
+        Ok(EdgesState {
+            bench: EdgeBenchmarkOptions {
+                normalise_by_max: false,
+                thresholds: THRESHOLDS,
+                ..Default::default()
+            },
+            canny: CannyOptions::default(),
+            sweep,
+            per_image: Vec::new(),
+            root: dataset.root.clone(),
+            kept: Vec::new(),
+        })
+    }
+
+    fn frame(
+        &self,
+        cx: &mut Context<'_>,
+        state: &mut EdgesState,
+        index: usize,
+        frame: &EvalFrame,
+        data: &FrameData,
+    ) -> Result<()> {
+        let map = match cx.prediction_path(&frame.key, "edges.png") {
+            None => canny_ladder(&data.gray, &state.canny),
+            Some(path) => match read_edge_png(&path, data.width, data.height)? {
+                Some(m) => m,
+                None => {
+                    cx.missing();
+                    GrayImage::new(data.width, data.height)
                 }
-            }
+            },
         };
         let b = &data.boundary;
         let causes = [
@@ -145,26 +154,70 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
                 mask: &b.albedo,
             },
         ];
-        let eval = match &sweep {
-            None => evaluate_soft_edges(&map.data, &b.any, &causes, data.width, data.height, &bench),
-            Some(t) => evaluate_soft_edges_at(&map.data, &b.any, &causes, data.width, data.height, &bench, t),
+        let (w, h, bench) = (data.width, data.height, &state.bench);
+        let eval = match &state.sweep {
+            None => soft_edge_eval(&map.data, &b.any, &causes, w, h, bench),
+            Some(t) => soft_edge_eval_at(&map.data, &b.any, &causes, w, h, bench, t),
         }
-        .map_err(|e| Error::Runtime(format!("{}: {e}", frame.key)))?;
-        per_image.push(eval);
-        if kept.len() < options.overlays {
-            kept.push((frame.key.clone(), data, map));
+        .map_err(|e| Error::Dataset {
+            path: PathBuf::from(&frame.key),
+            message: e.to_string(),
+        })?;
+        state.per_image.push(eval);
+        if cx.wants_overlay(index) {
+            state.kept.push((frame.key.clone(), data.clone(), map));
         }
-        bar.inc(1);
+        Ok(())
     }
-    bar.finish_and_clear();
-    if missing > 0 {
-        notes.push(format!("{missing} frame(s) had no edges.png: scored as empty maps"));
-    }
-    let summary = aggregate_edges(&per_image).map_err(Error::Runtime)?;
 
-    let mut files = Vec::new();
+    fn finish(&self, cx: &mut Context<'_>, state: EdgesState) -> Result<Scores> {
+        let summary = edge_benchmark(&state.per_image).map_err(|e| Error::Dataset {
+            path: state.root.clone(),
+            message: e.to_string(),
+        })?;
+        if summary.counts.iter().any(|c| c.pred > 0) {
+            cx.write_file("pr_curve.png", |path| plot_curve(path, &summary))?;
+        }
+        save_overlays(cx, &state, summary.ods.threshold as f32)?;
+        Ok(scores(&summary, &state.bench, state.sweep.is_some()))
+    }
+}
+
+/// The thresholds of a predictions sweep: a first pass over the `edges.png` maps collects
+/// their levels ([`level_thresholds`]); notes how many there were.
+fn prediction_sweep(dataset: &EvalDataset, pred: &Path, cx: &mut Context<'_>) -> Result<Vec<f64>> {
+    let mut levels = std::collections::BTreeSet::new();
+    for frame in &dataset.frames {
+        let path = pred.join(&frame.key).join("edges.png");
+        if let Some(m) = read_edge_png_any_size(&path)? {
+            levels.extend(
+                m.data
+                    .iter()
+                    .filter(|v| v.is_finite() && **v > 0.0)
+                    .map(|v| v.to_bits()),
+            );
+        }
+    }
+    let levels: Vec<f32> = levels.into_iter().map(f32::from_bits).collect();
+    let thresholds = level_thresholds(&levels, THRESHOLDS);
+    match (levels.len(), thresholds.first()) {
+        (_, None) => cx.note("every edges.png is empty (no non-zero pixel): nothing is predicted"),
+        (n, Some(_)) if n <= THRESHOLDS => cx.note(format!(
+            "edges.png: {n} distinct non-zero level(s) over the dataset, each one a threshold"
+        )),
+        (n, Some(_)) => cx.note(format!(
+            "edges.png: {n} distinct non-zero levels over the dataset; thresholds k/{} of the largest, {}",
+            THRESHOLDS + 1,
+            fmt3(levels[n - 1] as f64)
+        )),
+    }
+    // An all-empty dataset still gets one curve point (nothing predicted).
+    Ok(if thresholds.is_empty() { vec![1.0] } else { thresholds })
+}
+
+/// `pr_curve.png`: the precision-recall curve of the sweep and its ODS point.
+fn plot_curve(path: &Path, summary: &EdgeBenchmark) -> Result<()> {
     let curve: Vec<(f64, f64)> = summary.curve.iter().map(|p| (p.recall, p.precision)).collect();
-    let pr_path = out.join("pr_curve.png");
     let series = vec![
         Series {
             name: format!("ODS F = {:.3}", summary.ods.f),
@@ -179,28 +232,27 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
             line: false,
         },
     ];
-    if summary.counts.iter().any(|c| c.pred > 0) {
-        plot_png(
-            &pr_path,
-            "Boundary precision-recall (BSDS)",
-            "recall",
-            "precision",
-            &series,
-            Scale::Linear,
-            Scale::Linear,
-            (640, 480),
-        )?;
-        files.push("pr_curve.png".to_string());
-    }
-    // Overlays at the ODS threshold: matched prediction green, unmatched yellow, missed truth red
-    // (both thinned, as scored).
-    for (key, data, map) in &kept {
-        let t = summary.ods.threshold as f32;
+    plot_png(
+        path,
+        "Boundary precision-recall (BSDS)",
+        "recall",
+        "precision",
+        &series,
+        Scale::Linear,
+        Scale::Linear,
+        (640, 480),
+    )
+}
+
+/// Overlays at the ODS threshold `t`: matched prediction green, unmatched yellow, missed
+/// truth red (both thinned, as scored).
+fn save_overlays(cx: &mut Context<'_>, state: &EdgesState, t: f32) -> Result<()> {
+    for (key, data, map) in &state.kept {
         let mut predicted: Vec<bool> = map.data.iter().map(|&v| v > 0.0 && v >= t).collect();
         let mut truth = data.boundary.any.clone();
         thin_mask(&mut predicted, data.width, data.height);
         thin_mask(&mut truth, data.width, data.height);
-        let radius = max_dist_px(data.width, data.height, bench.max_dist_frac);
+        let radius = max_dist_px(data.width, data.height, state.bench.max_dist_frac);
         if let Some(c) = correspond_pixels(&predicted, &truth, data.width, data.height, radius) {
             let mut o = Overlay::from_rgb(data.width, data.height, &data.rgb);
             let missed: Vec<bool> = truth.iter().zip(&c.truth_matched).map(|(t, m)| *t && !m).collect();
@@ -208,12 +260,15 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
             o.mask(&missed, MISS);
             o.mask(&false_alarm, FALSE_ALARM);
             o.mask(&c.pred_matched, HIT);
-            let name = overlay_file(key);
-            o.save(&out.join(&name))?;
-            files.push(name);
+            cx.save_overlay(key, &o)?;
         }
     }
+    Ok(())
+}
 
+/// The report's figures of the benchmark `summary` (`levels`: the sweep is over the
+/// predictions' levels).
+fn scores(summary: &EdgeBenchmark, bench: &EdgeBenchmarkOptions, levels: bool) -> Scores {
     let mut table = vec![
         ("ODS F".to_string(), fmt3(summary.ods.f)),
         (
@@ -237,17 +292,12 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
         "ap": summary.ap,
         "max_dist_frac": bench.max_dist_frac,
         "thresholds": summary.curve.iter().map(|p| p.threshold).collect::<Vec<_>>(),
-        "threshold_rule": if sweep.is_some() { "levels of edges.png (each level, or k/100 of the largest when more than 99)" } else { "k/100 of the map's full scale" },
+        "threshold_rule": if levels { "levels of edges.png (each level, or k/100 of the largest when more than 99)" } else { "k/100 of the map's full scale" },
         "curve": summary.curve.iter().map(|p| json!({"threshold": p.threshold, "precision": p.precision, "recall": p.recall, "f": p.f})).collect::<Vec<_>>(),
         "causes": summary.causes.iter().map(|c| json!({"name": c.name, "truth_pixels": c.truth_pixels, "recall_at_ods": c.recall_at_ods})).collect::<Vec<_>>(),
         "truth_pixels": truth_pixels,
     });
-    Ok(TaskReport {
-        task: String::new(),
-        source: source(options, "canny (hysteresis ladder)"),
-        dataset: String::new(),
-        frames: dataset.frames.len(),
-        pairs: 0,
+    Scores {
         headline: Headline {
             name: "ods_f".into(),
             value: summary.ods.f,
@@ -255,9 +305,7 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
         },
         metrics,
         table,
-        files,
-        notes,
-    })
+    }
 }
 
 /// Reads an `edges.png` whatever its size (the first pass only collects levels; the scoring

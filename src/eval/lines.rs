@@ -13,16 +13,14 @@
 //! chosen on four generated training datasets and checked on four held-out ones
 //! (`bench/tune_lines.rs`, `docs/evaluation.md`).
 
-use std::path::Path;
-
 use serde_json::json;
 
-use super::dataset::{EvalDataset, FrameData};
+use super::dataset::{EvalDataset, EvalFrame, FrameData};
 use super::predictions::{LinesFile, read_json};
-use super::report::{Headline, TaskReport, fmt3};
-use super::{EvalOptions, overlay_file, progress, source};
+use super::report::{Headline, fmt3};
+use super::task::{Context, Scores, Task, TaskInfo, Walk};
 use crate::error::Result;
-use crate::metrics::lines::{LineMatchOptions, PolarLine, evaluate_lines};
+use crate::metrics::lines::{LineMatchOptions, PolarLine, Segment, evaluate_lines};
 use crate::metrics::pr::PrCounts;
 use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay, TRUTH};
 use crate::vision::canny::{CannyOptions, canny};
@@ -99,33 +97,65 @@ pub fn detect_lines_in_edges(edges: &GrayImage, options: &LineDetectorOptions) -
         .collect()
 }
 
-/// The truth segments of a frame, `[x1, y1, x2, y2]`, at least [`MIN_SEGMENT_PX`] long.
-pub fn truth_segments(data: &FrameData) -> Vec<[f64; 4]> {
+/// The truth segments of a frame, at least [`MIN_SEGMENT_PX`] long.
+pub fn truth_segments(data: &FrameData) -> Vec<Segment> {
     data.objects
         .iter()
         .flat_map(|o| o.lines.iter())
-        .map(|[[x1, y1], [x2, y2]]| [*x1 as f64, *y1 as f64, *x2 as f64, *y2 as f64])
-        .filter(|s| (s[2] - s[0]).hypot(s[3] - s[1]) >= MIN_SEGMENT_PX)
+        .map(|[[x1, y1], [x2, y2]]| Segment::from([*x1 as f64, *y1 as f64, *x2 as f64, *y2 as f64]))
+        .filter(|s| s.length_px() >= MIN_SEGMENT_PX)
         .collect()
 }
 
-/// Scores lines over `dataset`.
-pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Result<TaskReport> {
-    let match_options = LineMatchOptions::default();
-    let bar = progress(dataset.frames.len(), "eval lines", options.quiet);
-    let mut counts = PrCounts::default();
-    let (mut dtheta_sum, mut drho_sum, mut pairs) = (0.0, 0.0, 0usize);
-    let mut files = Vec::new();
-    let mut notes = Vec::new();
-    let mut missing = 0;
-    for (fi, frame) in dataset.frames.iter().enumerate() {
-        let data = FrameData::load(frame)?;
-        let predicted = match &options.predictions {
-            None => camsim_lines(&data),
-            Some(pred) => {
-                let file: Option<LinesFile> = read_json(&pred.join(&frame.key).join("lines.json"), "a lines file")?;
+/// `camsim eval lines`: camsim's line detector ([`camsim_lines`]) or `lines.json`
+/// predictions against the truth lines ([`truth_segments`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Lines;
+
+/// The running totals of [`Lines`].
+#[derive(Debug, Default)]
+pub struct LinesState {
+    match_options: LineMatchOptions,
+    counts: PrCounts,
+    /// Sums of |dtheta| (deg) and |drho| (px) over the matches, and their number.
+    dtheta_sum: f64,
+    drho_sum: f64,
+    matches: usize,
+}
+
+impl Task for Lines {
+    type Frame = ();
+    type State = LinesState;
+
+    fn info(&self) -> TaskInfo {
+        TaskInfo {
+            name: "lines",
+            summary: "Infinite lines vs the visible straight edges (precision, recall)",
+            algorithm: "canny + hough",
+            prediction_file: "lines.json",
+            missing_note: "frame(s) had no lines.json: scored as no lines",
+            walk: Walk::Frames,
+        }
+    }
+
+    fn start(&self, _: &EvalDataset, _: &mut Context<'_>) -> Result<LinesState> {
+        Ok(LinesState::default())
+    }
+
+    fn frame(
+        &self,
+        cx: &mut Context<'_>,
+        state: &mut LinesState,
+        index: usize,
+        frame: &EvalFrame,
+        data: &FrameData,
+    ) -> Result<()> {
+        let predicted = match cx.prediction_path(&frame.key, "lines.json") {
+            None => camsim_lines(data),
+            Some(path) => {
+                let file: Option<LinesFile> = read_json(&path, "a lines file")?;
                 if file.is_none() {
-                    missing += 1;
+                    cx.missing();
                 }
                 file.map(|f| {
                     f.lines
@@ -139,13 +169,13 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
                 .unwrap_or_default()
             }
         };
-        let segments = truth_segments(&data);
-        let score = evaluate_lines(&predicted, &segments, &match_options);
-        counts.add(&score.counts);
-        dtheta_sum += score.mean_dtheta_deg * score.counts.matched_pred as f64;
-        drho_sum += score.mean_drho_px * score.counts.matched_pred as f64;
-        pairs += score.counts.matched_pred;
-        if fi < options.overlays {
+        let segments = truth_segments(data);
+        let score = evaluate_lines(&predicted, &segments, &state.match_options);
+        state.counts.add(&score.counts);
+        state.dtheta_sum += score.mean_dtheta_deg * score.counts.matched_pred as f64;
+        state.drho_sum += score.mean_drho_px * score.counts.matched_pred as f64;
+        state.matches += score.counts.matched_pred;
+        if cx.wants_overlay(index) {
             let mut o = Overlay::from_rgb(data.width, data.height, &data.rgb);
             let hit_pred: Vec<bool> = (0..predicted.len())
                 .map(|i| score.pairs.iter().any(|p| p.0 == i))
@@ -164,59 +194,56 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
                 for &si in &t.segments {
                     let s = segments[si];
                     o.line(
-                        (s[0] as f32, s[1] as f32),
-                        (s[2] as f32, s[3] as f32),
+                        s.a.as_vec2().into(),
+                        s.b.as_vec2().into(),
                         if *found { TRUTH } else { MISS },
                     );
                 }
             }
-            let file = overlay_file(&frame.key);
-            o.save(&out.join(&file))?;
-            files.push(file);
+            cx.save_overlay(&frame.key, &o)?;
         }
-        bar.inc(1);
+        Ok(())
     }
-    bar.finish_and_clear();
-    if missing > 0 {
-        notes.push(format!("{missing} frame(s) had no lines.json: scored as no lines"));
+
+    fn finish(&self, _: &mut Context<'_>, state: LinesState) -> Result<Scores> {
+        let LinesState {
+            match_options,
+            counts,
+            dtheta_sum,
+            drho_sum,
+            matches,
+        } = state;
+        let s = counts.score();
+        let mean = |sum: f64| if matches > 0 { sum / matches as f64 } else { f64::NAN };
+        let table = vec![
+            (
+                "precision / recall / F".to_string(),
+                format!("{} / {} / {}", fmt3(s.precision), fmt3(s.recall), fmt3(s.f)),
+            ),
+            (
+                "truth lines / predicted lines / matched".into(),
+                format!("{} / {} / {}", counts.truth, counts.pred, counts.matched_pred),
+            ),
+            (
+                "mean |dtheta| (deg) / mean |drho| (px) of matches".into(),
+                format!("{} / {}", fmt3(mean(dtheta_sum)), fmt3(mean(drho_sum))),
+            ),
+        ];
+        let metrics = json!({
+            "precision": s.precision, "recall": s.recall, "f": s.f,
+            "truth_lines": counts.truth, "predicted_lines": counts.pred, "matched": counts.matched_pred,
+            "mean_dtheta_deg": mean(dtheta_sum), "mean_drho_px": mean(drho_sum),
+            "max_dtheta_deg": match_options.max_dtheta_deg, "max_drho_px": match_options.max_drho_px,
+            "min_segment_px": MIN_SEGMENT_PX,
+        });
+        Ok(Scores {
+            headline: Headline {
+                name: "f".into(),
+                value: s.f,
+                count: counts.truth.max(counts.pred),
+            },
+            metrics,
+            table,
+        })
     }
-    let s = counts.score();
-    let mean = |sum: f64| if pairs > 0 { sum / pairs as f64 } else { f64::NAN };
-    let table = vec![
-        (
-            "precision / recall / F".to_string(),
-            format!("{} / {} / {}", fmt3(s.precision), fmt3(s.recall), fmt3(s.f)),
-        ),
-        (
-            "truth lines / predicted lines / matched".into(),
-            format!("{} / {} / {}", counts.truth, counts.pred, counts.matched_pred),
-        ),
-        (
-            "mean |dtheta| (deg) / mean |drho| (px) of matches".into(),
-            format!("{} / {}", fmt3(mean(dtheta_sum)), fmt3(mean(drho_sum))),
-        ),
-    ];
-    let metrics = json!({
-        "precision": s.precision, "recall": s.recall, "f": s.f,
-        "truth_lines": counts.truth, "predicted_lines": counts.pred, "matched": counts.matched_pred,
-        "mean_dtheta_deg": mean(dtheta_sum), "mean_drho_px": mean(drho_sum),
-        "max_dtheta_deg": match_options.max_dtheta_deg, "max_drho_px": match_options.max_drho_px,
-        "min_segment_px": MIN_SEGMENT_PX,
-    });
-    Ok(TaskReport {
-        task: String::new(),
-        source: source(options, "canny + hough"),
-        dataset: String::new(),
-        frames: dataset.frames.len(),
-        pairs: 0,
-        headline: Headline {
-            name: "f".into(),
-            value: s.f,
-            count: counts.truth.max(counts.pred),
-        },
-        metrics,
-        table,
-        files,
-        notes,
-    })
 }

@@ -20,23 +20,24 @@
 
 use std::path::Path;
 
+use glam::Vec2;
 use serde_json::json;
 
 use super::dataset::{EvalDataset, EvalFrame, FrameData, Visit};
 use super::predictions::{input_error, read_csv_columns, read_csv_rows};
-use super::report::{Headline, TaskReport, fmt3};
-use super::{EvalOptions, overlay_file, progress, source};
+use super::report::{Headline, fmt3};
+use super::task::{Context, Scores, Task, TaskInfo, Walk};
 use crate::error::Result;
 use crate::metrics::features::{
     PointDetectionScore, PointMatchOptions, RepeatabilityOptions, repeatability, score_points,
 };
-use crate::metrics::matching::{UNMATCHED, match_points_within};
+use crate::metrics::matching::{Matching, UNMATCHED, match_points_within};
 use crate::metrics::pr::PrCounts;
 use crate::metrics::regions::{Circle, circle_iou, score_regions};
 use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay};
 use crate::report::plot::{Scale, Series, plot_png};
 use crate::vision::blob::{BlobOptions, detect_blobs};
-use crate::vision::harris::{HarrisOptions, detect_corners};
+use crate::vision::harris::{HarrisOptions, detect_keypoints};
 
 /// Which point task.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -50,10 +51,8 @@ pub enum PointTask {
 /// A truth disc: centre and radius, pixels.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TruthDisc {
-    /// Centroid of the mask.
-    pub x: f32,
-    /// Centroid of the mask.
-    pub y: f32,
+    /// Centroid of the mask, pixels.
+    pub centre_px: Vec2,
     /// Equivalent radius `sqrt(area / pi)`.
     pub radius_px: f32,
 }
@@ -87,8 +86,7 @@ pub fn truth_discs(data: &FrameData) -> Vec<TruthDisc> {
         let aspect = w / h;
         if (0.9..=1.1).contains(&fill) && (0.75..=4.0 / 3.0).contains(&aspect) {
             out.push(TruthDisc {
-                x: (sx / n as f64) as f32,
-                y: (sy / n as f64) as f32,
+                centre_px: Vec2::new((sx / n as f64) as f32, (sy / n as f64) as f32),
                 radius_px: (n as f64 / std::f64::consts::PI).sqrt() as f32,
             });
         }
@@ -99,19 +97,19 @@ pub fn truth_discs(data: &FrameData) -> Vec<TruthDisc> {
 /// One detection: position, and for blobs the radius (NaN for corners).
 #[derive(Clone, Copy, Debug)]
 struct Detection {
-    x: f32,
-    y: f32,
+    position_px: Vec2,
     radius_px: f32,
 }
 
-fn detect(task: PointTask, data: &FrameData, key: &str, options: &EvalOptions) -> Result<Option<Vec<Detection>>> {
-    match (&options.predictions, task) {
+/// The detections of a frame: camsim's detector, or the prediction file of `key` in `pred`
+/// (`Ok(None)` when it is missing).
+fn detect(task: PointTask, data: &FrameData, key: &str, pred: Option<&Path>) -> Result<Option<Vec<Detection>>> {
+    match (pred, task) {
         (None, PointTask::Corners) => Ok(Some(
-            detect_corners(&data.gray, &HarrisOptions::default())
+            detect_keypoints(&data.gray, &HarrisOptions::default())
                 .into_iter()
                 .map(|c| Detection {
-                    x: c.x,
-                    y: c.y,
+                    position_px: c.position_px,
                     radius_px: f32::NAN,
                 })
                 .collect(),
@@ -120,8 +118,7 @@ fn detect(task: PointTask, data: &FrameData, key: &str, options: &EvalOptions) -
             detect_blobs(&data.gray, &BlobOptions::default())
                 .into_iter()
                 .map(|b| Detection {
-                    x: b.x,
-                    y: b.y,
+                    position_px: b.position_px,
                     radius_px: b.radius_px,
                 })
                 .collect(),
@@ -131,8 +128,7 @@ fn detect(task: PointTask, data: &FrameData, key: &str, options: &EvalOptions) -
             Ok(rows.map(|r| {
                 r.iter()
                     .map(|v| Detection {
-                        x: v[0] as f32,
-                        y: v[1] as f32,
+                        position_px: Vec2::new(v[0] as f32, v[1] as f32),
                         radius_px: f32::NAN,
                     })
                     .collect()
@@ -155,8 +151,7 @@ fn detect(task: PointTask, data: &FrameData, key: &str, options: &EvalOptions) -
                         ));
                     }
                     Ok(Detection {
-                        x: v[0] as f32,
-                        y: v[1] as f32,
+                        position_px: Vec2::new(v[0] as f32, v[1] as f32),
                         radius_px: (v[2] * std::f64::consts::SQRT_2) as f32,
                     })
                 })
@@ -176,7 +171,7 @@ fn scorable(
 ) -> Vec<Detection> {
     dets.iter()
         .copied()
-        .filter(|d| !data.at(textured, d.x, d.y) || matches_truth(d))
+        .filter(|d| !data.at(textured, d.position_px.x, d.position_px.y) || matches_truth(d))
         .collect()
 }
 
@@ -184,153 +179,294 @@ fn scorable(
 /// (overlap error at most 50 %, Mikolajczyk et al. 2005).
 pub const BLOB_MIN_IOU: f64 = 0.5;
 
-fn circle(x: f32, y: f32, radius_px: f32) -> Circle {
+fn circle(centre_px: Vec2, radius_px: f32) -> Circle {
     Circle {
-        x: x as f64,
-        y: y as f64,
+        x: centre_px.x as f64,
+        y: centre_px.y as f64,
         radius_px: radius_px as f64,
     }
 }
 
-/// Scores corner or blob detections over `dataset`.
-pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, task: PointTask) -> Result<TaskReport> {
-    let name = if task == PointTask::Corners { "corners" } else { "blobs" };
-    let match_options = PointMatchOptions::default();
-    let bar = progress(dataset.frames.len(), &format!("eval {name}"), options.quiet);
-    let mut totals: Vec<PointDetectionScore> = Vec::new();
-    let mut scale_errors = Vec::new();
-    let mut centre_errors = Vec::new();
-    let mut ious = Vec::new();
-    let mut region_counts = PrCounts::default();
-    let mut files = Vec::new();
-    let mut notes = Vec::new();
-    let mut missing = 0;
-    let mut ignored = 0usize;
-    // Repeatability over consecutive pairs, from the same detections.
-    let rep_options = RepeatabilityOptions::default();
-    let (mut corr, mut denom, mut rep_pairs) = (0usize, 0usize, 0usize);
-    let mut rep_values = Vec::new();
-    let per_frame = |fi: usize, frame: &EvalFrame, data: &FrameData| -> Result<Vec<(f32, f32)>> {
-        let dets = detect(task, data, &frame.key, options)?.unwrap_or_else(|| {
-            missing += 1;
+/// `camsim eval corners` and `camsim eval blobs` (see the module docs): camsim's Harris or
+/// LoG detector, or `corners.csv` / `blobs.csv` predictions.
+#[derive(Clone, Copy, Debug)]
+pub struct Points {
+    /// Which of the two.
+    pub kind: PointTask,
+}
+
+impl Points {
+    /// `camsim eval corners`.
+    pub const CORNERS: Points = Points {
+        kind: PointTask::Corners,
+    };
+    /// `camsim eval blobs`.
+    pub const BLOBS: Points = Points { kind: PointTask::Blobs };
+}
+
+/// The running totals of [`Points`].
+#[derive(Debug, Default)]
+pub struct PointsState {
+    match_options: PointMatchOptions,
+    rep_options: RepeatabilityOptions,
+    /// Detection scores per matching radius of `match_options`.
+    totals: Vec<PointDetectionScore>,
+    /// Blobs: relative radius errors, centre errors over the radius and IoUs of the matches.
+    scale_errors: Vec<f64>,
+    centre_errors: Vec<f64>,
+    ious: Vec<f64>,
+    region_counts: PrCounts,
+    /// Detections on textured surfaces left out of precision.
+    ignored: usize,
+    /// Repeatability: correspondences, the sum of the smaller visible counts, per-pair values.
+    corr: usize,
+    denom: usize,
+    rep_values: Vec<f64>,
+}
+
+impl Task for Points {
+    type Frame = Vec<Vec2>;
+    type State = PointsState;
+
+    fn info(&self) -> TaskInfo {
+        match self.kind {
+            PointTask::Corners => TaskInfo {
+                name: "corners",
+                summary: "Corner detections vs the visible keypoints (precision, recall, repeatability)",
+                algorithm: "harris",
+                prediction_file: "corners.csv",
+                missing_note: "frame(s) had no corners file: scored as no detections",
+                walk: Walk::FramesAndPairs,
+            },
+            PointTask::Blobs => TaskInfo {
+                name: "blobs",
+                summary: "Blob detections vs disc-like objects (position and scale)",
+                algorithm: "blob (scale-normalised LoG)",
+                prediction_file: "blobs.csv",
+                missing_note: "frame(s) had no blobs file: scored as no detections",
+                walk: Walk::FramesAndPairs,
+            },
+        }
+    }
+
+    fn start(&self, _: &EvalDataset, _: &mut Context<'_>) -> Result<PointsState> {
+        Ok(PointsState::default())
+    }
+
+    fn frame(
+        &self,
+        cx: &mut Context<'_>,
+        state: &mut PointsState,
+        index: usize,
+        frame: &EvalFrame,
+        data: &FrameData,
+    ) -> Result<Vec<Vec2>> {
+        let task = self.kind;
+        let dets = detect(task, data, &frame.key, cx.predictions())?.unwrap_or_else(|| {
+            cx.missing();
             Vec::new()
         });
-        let (truth, truth_radius): (Vec<(f32, f32)>, Vec<f32>) = match task {
-            PointTask::Corners => data.visible_keypoints().into_iter().map(|p| (p, f32::NAN)).unzip(),
-            PointTask::Blobs => truth_discs(data).into_iter().map(|d| ((d.x, d.y), d.radius_px)).unzip(),
+        let (truth, truth_radius): (Vec<Vec2>, Vec<f32>) = match task {
+            PointTask::Corners => data
+                .visible_keypoints()
+                .into_iter()
+                .map(|p| (Vec2::from(p), f32::NAN))
+                .unzip(),
+            PointTask::Blobs => truth_discs(data)
+                .into_iter()
+                .map(|d| (d.centre_px, d.radius_px))
+                .unzip(),
         };
         let textured = data.textured_mask();
-        let radius_max = *match_options.radii_px.last().unwrap_or(&3.0) as f32;
-        let truth_circles: Vec<Circle> = truth
-            .iter()
-            .zip(&truth_radius)
-            .map(|(t, r)| circle(t.0, t.1, *r))
-            .collect();
+        let radius_max = *state.match_options.radii_px.last().unwrap_or(&3.0) as f32;
+        let truth_circles: Vec<Circle> = truth.iter().zip(&truth_radius).map(|(t, r)| circle(*t, *r)).collect();
         let kept = match task {
             PointTask::Corners => scorable(&dets, &textured, data, |d| {
-                truth.iter().any(|t| (t.0 - d.x).hypot(t.1 - d.y) <= radius_max)
+                truth
+                    .iter()
+                    .any(|t| (t.x - d.position_px.x).hypot(t.y - d.position_px.y) <= radius_max)
             }),
             PointTask::Blobs => scorable(&dets, &textured, data, |d| {
                 truth_circles
                     .iter()
-                    .any(|t| circle_iou(circle(d.x, d.y, d.radius_px), *t) >= BLOB_MIN_IOU)
+                    .any(|t| circle_iou(circle(d.position_px, d.radius_px), *t) >= BLOB_MIN_IOU)
             }),
         };
-        ignored += dets.len() - kept.len();
-        let points: Vec<(f32, f32)> = kept.iter().map(|d| (d.x, d.y)).collect();
-        for (k, &r) in match_options.radii_px.iter().enumerate() {
-            let s = score_points(&points, &truth, r, &match_options.histogram_edges_px);
-            if totals.len() <= k {
-                totals.push(s);
+        state.ignored += dets.len() - kept.len();
+        let points: Vec<Vec2> = kept.iter().map(|d| d.position_px).collect();
+        for (k, &r) in state.match_options.radii_px.iter().enumerate() {
+            let s = score_points(&points, &truth, r, &state.match_options.histogram_edges_px);
+            if state.totals.len() <= k {
+                state.totals.push(s);
             } else {
-                totals[k].merge(&s);
+                state.totals[k].merge(&s);
             }
         }
         let m = match task {
             PointTask::Corners => match_points_within(&points, &truth, radius_max as f64).0,
             PointTask::Blobs => {
-                let circles: Vec<Circle> = kept.iter().map(|d| circle(d.x, d.y, d.radius_px)).collect();
+                let circles: Vec<Circle> = kept.iter().map(|d| circle(d.position_px, d.radius_px)).collect();
                 let r = score_regions(&circles, &truth_circles, BLOB_MIN_IOU);
-                region_counts.add(&r.counts);
+                state.region_counts.add(&r.counts);
                 for &(p, t, iou) in &r.pairs {
                     let rt = truth_radius[t];
-                    scale_errors.push(((kept[p].radius_px - rt) / rt) as f64);
-                    centre_errors.push((kept[p].x - truth[t].0).hypot(kept[p].y - truth[t].1) as f64 / rt as f64);
-                    ious.push(iou);
+                    state.scale_errors.push(((kept[p].radius_px - rt) / rt) as f64);
+                    let (pp, tp) = (kept[p].position_px, truth[t]);
+                    state
+                        .centre_errors
+                        .push((pp.x - tp.x).hypot(pp.y - tp.y) as f64 / rt as f64);
+                    state.ious.push(iou);
                 }
                 r.matching
             }
         };
-        if fi < options.overlays {
-            let mut o = Overlay::from_rgb(data.width, data.height, &data.rgb);
-            for (t, &tp) in truth.iter().enumerate() {
-                let hit = m.right_to_left[t] != UNMATCHED;
-                let r = if truth_radius[t].is_finite() {
-                    truth_radius[t]
-                } else {
-                    4.0
-                };
-                o.circle(tp, r, if hit { HIT } else { MISS });
-            }
-            for (p, d) in kept.iter().enumerate() {
-                let color = if m.left_to_right[p] != UNMATCHED {
-                    HIT
-                } else {
-                    FALSE_ALARM
-                };
-                o.cross((d.x, d.y), 2.0, color);
-                if d.radius_px.is_finite() {
-                    o.circle((d.x, d.y), d.radius_px, color);
-                }
-            }
-            let file = overlay_file(&frame.key);
-            o.save(&out.join(&file))?;
-            files.push(file);
+        if cx.wants_overlay(index) {
+            let o = overlay(data, &truth, &truth_radius, &kept, &m);
+            cx.save_overlay(&frame.key, &o)?;
         }
-        bar.inc(1);
-        Ok(dets.iter().map(|d| (d.x, d.y)).collect())
-    };
-    let per_pair = |_: usize, (_, da, pa): Visit<'_, Vec<(f32, f32)>>, (_, db, pb): Visit<'_, Vec<(f32, f32)>>| {
+        Ok(dets.iter().map(|d| d.position_px).collect())
+    }
+
+    fn pair(
+        &self,
+        _: &mut Context<'_>,
+        state: &mut PointsState,
+        _: usize,
+        (_, da, pa): Visit<'_, Vec<Vec2>>,
+        (_, db, pb): Visit<'_, Vec<Vec2>>,
+    ) -> Result<()> {
         let r = repeatability(
             pa,
             pb,
             (da.width, da.height),
             (db.width, db.height),
-            |p| da.forward_map(p.0, p.1),
-            |p| db.backward_map(p.0, p.1),
-            &rep_options,
+            |p| da.forward_map(p.x, p.y).map(Vec2::from),
+            |p| db.backward_map(p.x, p.y).map(Vec2::from),
+            &state.rep_options,
         );
-        corr += r.correspondences;
-        denom += r.visible_a.min(r.visible_b);
-        rep_pairs += 1;
-        rep_values.push(r.repeatability);
+        state.corr += r.correspondences;
+        state.denom += r.visible_a.min(r.visible_b);
+        state.rep_values.push(r.repeatability);
         Ok(())
-    };
-    dataset.walk(per_frame, per_pair)?;
-    bar.finish_and_clear();
-    let repeat = if denom > 0 {
-        corr as f64 / denom as f64
-    } else {
-        f64::NAN
-    };
-
-    if missing > 0 {
-        notes.push(format!(
-            "{missing} frame(s) had no {name} file: scored as no detections"
-        ));
     }
-    notes.push(format!(
-        "{ignored} detection(s) on textured surfaces matched no truth point and were left out of precision (texture features are not in the mesh truth)"
-    ));
-    let at = |r: f64| totals.iter().find(|s| (s.radius_px - r).abs() < 1e-9);
+
+    fn finish(&self, cx: &mut Context<'_>, state: PointsState) -> Result<Scores> {
+        let name = Task::info(self).name;
+        let ignored = state.ignored;
+        cx.note(format!(
+            "{ignored} detection(s) on textured surfaces matched no truth point and were left out of precision (texture features are not in the mesh truth)"
+        ));
+        let repeat = if state.denom > 0 {
+            state.corr as f64 / state.denom as f64
+        } else {
+            f64::NAN
+        };
+        let at3 = state.totals.iter().find(|s| (s.radius_px - 3.0).abs() < 1e-9);
+        let mut table = detection_rows(&state.totals);
+        if let Some(s) = at3 {
+            let hist: Vec<(f64, f64)> = s
+                .histogram
+                .iter()
+                .enumerate()
+                .map(|(i, &c)| (0.5 * (s.histogram_edges_px[i] + s.histogram_edges_px[i + 1]), c as f64))
+                .collect();
+            if hist.iter().any(|h| h.1 > 0.0) {
+                cx.write_file("error_histogram.png", |path| plot_histogram(path, name, hist))?;
+            }
+        }
+        let rep_pairs = state.rep_values.len();
+        table.push((
+            format!(
+                "repeatability within {} px ({rep_pairs} pairs)",
+                state.rep_options.eps_px
+            ),
+            fmt3(repeat),
+        ));
+        let region = state.region_counts.score();
+        if self.kind == PointTask::Blobs {
+            table.insert(
+                0,
+                (
+                    format!("precision / recall / F at IoU >= {BLOB_MIN_IOU}"),
+                    format!(
+                        "{} / {} / {}",
+                        fmt3(region.precision),
+                        fmt3(region.recall),
+                        fmt3(region.f)
+                    ),
+                ),
+            );
+            table.push((
+                "mean IoU / mean |radius error| / radius / mean centre error / radius, of matches".into(),
+                format!(
+                    "{} / {} / {}",
+                    fmt3(mean_abs(&state.ious)),
+                    fmt3(mean_abs(&state.scale_errors)),
+                    fmt3(mean_abs(&state.centre_errors))
+                ),
+            ));
+        }
+        let headline = match self.kind {
+            PointTask::Corners => {
+                let s = at3.cloned().unwrap_or_default();
+                Headline {
+                    name: "f_at_3px".into(),
+                    value: s.f,
+                    count: s.counts.truth.max(s.counts.pred),
+                }
+            }
+            PointTask::Blobs => Headline {
+                name: "f_at_iou_0.5".into(),
+                value: region.f,
+                count: state.region_counts.truth.max(state.region_counts.pred),
+            },
+        };
+        Ok(Scores {
+            headline,
+            metrics: metrics(&state, repeat),
+            table,
+        })
+    }
+}
+
+/// The overlay of a frame: truth points (circles) green when found, red when missed;
+/// scored detections (crosses, and circles for blobs) green when matched, yellow otherwise.
+fn overlay(data: &FrameData, truth: &[Vec2], truth_radius: &[f32], kept: &[Detection], m: &Matching) -> Overlay {
+    let mut o = Overlay::from_rgb(data.width, data.height, &data.rgb);
+    for (t, &tp) in truth.iter().enumerate() {
+        let hit = m.right_to_left[t] != UNMATCHED;
+        let r = if truth_radius[t].is_finite() {
+            truth_radius[t]
+        } else {
+            4.0
+        };
+        o.circle(tp.into(), r, if hit { HIT } else { MISS });
+    }
+    for (p, d) in kept.iter().enumerate() {
+        let color = if m.left_to_right[p] != UNMATCHED {
+            HIT
+        } else {
+            FALSE_ALARM
+        };
+        o.cross(d.position_px.into(), 2.0, color);
+        if d.radius_px.is_finite() {
+            o.circle(d.position_px.into(), d.radius_px, color);
+        }
+    }
+    o
+}
+
+/// The table rows of the detection scores: precision / recall / F per radius, then at 3 px
+/// the localisation error and the counts.
+fn detection_rows(totals: &[PointDetectionScore]) -> Vec<(String, String)> {
     let mut table = Vec::new();
-    for s in &totals {
+    for s in totals {
         table.push((
             format!("precision / recall / F within {} px", s.radius_px),
             format!("{} / {} / {}", fmt3(s.precision), fmt3(s.recall), fmt3(s.f)),
         ));
     }
-    if let Some(s) = at(3.0) {
+    if let Some(s) = totals.iter().find(|s| (s.radius_px - 3.0).abs() < 1e-9) {
         table.push((
             "localisation error of matches within 3 px: mean / RMS (px)".into(),
             format!("{} / {}", fmt3(s.mean_error_px), fmt3(s.rms_error_px)),
@@ -339,108 +475,54 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions, task: 
             "truth points / detections scored".into(),
             format!("{} / {}", s.counts.truth, s.counts.pred),
         ));
-        let hist: Vec<(f64, f64)> = s
-            .histogram
-            .iter()
-            .enumerate()
-            .map(|(i, &c)| (0.5 * (s.histogram_edges_px[i] + s.histogram_edges_px[i + 1]), c as f64))
-            .collect();
-        if hist.iter().any(|h| h.1 > 0.0) {
-            plot_png(
-                &out.join("error_histogram.png"),
-                &format!("{name}: localisation error of matches"),
-                "error (px)",
-                "matches",
-                &[Series {
-                    name: "matches".into(),
-                    points: hist,
-                    color: (30, 90, 200),
-                    line: true,
-                }],
-                Scale::Linear,
-                Scale::Linear,
-                (640, 400),
-            )?;
-            files.push("error_histogram.png".into());
-        }
     }
-    table.push((
-        format!("repeatability within {} px ({rep_pairs} pairs)", rep_options.eps_px),
-        fmt3(repeat),
-    ));
-    let mean = |v: &[f64]| {
-        if v.is_empty() {
-            f64::NAN
-        } else {
-            v.iter().map(|e| e.abs()).sum::<f64>() / v.len() as f64
-        }
-    };
-    let mean_abs_scale = mean(&scale_errors);
+    table
+}
+
+/// `error_histogram.png`: the localisation errors of the matches within 3 px.
+fn plot_histogram(path: &Path, name: &str, hist: Vec<(f64, f64)>) -> Result<()> {
+    plot_png(
+        path,
+        &format!("{name}: localisation error of matches"),
+        "error (px)",
+        "matches",
+        &[Series {
+            name: "matches".into(),
+            points: hist,
+            color: (30, 90, 200),
+            line: true,
+        }],
+        Scale::Linear,
+        Scale::Linear,
+        (640, 400),
+    )
+}
+
+/// The mean of `|v|`, NaN for none.
+fn mean_abs(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().map(|e| e.abs()).sum::<f64>() / v.len() as f64
+    }
+}
+
+/// `metrics.json`'s figures (`repeat`: the repeatability over all pairs).
+fn metrics(state: &PointsState, repeat: f64) -> serde_json::Value {
+    let (region_counts, rep_options) = (&state.region_counts, &state.rep_options);
     let region = region_counts.score();
-    if task == PointTask::Blobs {
-        table.insert(
-            0,
-            (
-                format!("precision / recall / F at IoU >= {BLOB_MIN_IOU}"),
-                format!(
-                    "{} / {} / {}",
-                    fmt3(region.precision),
-                    fmt3(region.recall),
-                    fmt3(region.f)
-                ),
-            ),
-        );
-        table.push((
-            "mean IoU / mean |radius error| / radius / mean centre error / radius, of matches".into(),
-            format!(
-                "{} / {} / {}",
-                fmt3(mean(&ious)),
-                fmt3(mean_abs_scale),
-                fmt3(mean(&centre_errors))
-            ),
-        ));
-    }
-    let headline_score = at(3.0).cloned().unwrap_or_default();
-    let metrics = json!({
-        "radii": totals.iter().map(|s| json!({
+    json!({
+        "radii": state.totals.iter().map(|s| json!({
             "radius_px": s.radius_px, "precision": s.precision, "recall": s.recall, "f": s.f,
             "matched": s.counts.matched_pred, "detections": s.counts.pred, "truth": s.counts.truth,
             "mean_error_px": s.mean_error_px, "rms_error_px": s.rms_error_px,
             "histogram_edges_px": s.histogram_edges_px, "histogram": s.histogram,
         })).collect::<Vec<_>>(),
-        "ignored_on_texture": ignored,
-        "repeatability": {"eps_px": rep_options.eps_px, "value": repeat, "pairs": rep_pairs, "per_pair": rep_values, "correspondences": corr},
-        "scale_error": {"mean_abs_relative": mean_abs_scale, "matches": scale_errors.len()},
+        "ignored_on_texture": state.ignored,
+        "repeatability": {"eps_px": rep_options.eps_px, "value": repeat, "pairs": state.rep_values.len(), "per_pair": state.rep_values, "correspondences": state.corr},
+        "scale_error": {"mean_abs_relative": mean_abs(&state.scale_errors), "matches": state.scale_errors.len()},
         "regions": {"min_iou": BLOB_MIN_IOU, "precision": region.precision, "recall": region.recall, "f": region.f,
                     "matched": region_counts.matched_pred, "detections": region_counts.pred, "truth": region_counts.truth,
-                    "mean_iou": mean(&ious), "mean_centre_error_over_radius": mean(&centre_errors)},
-    });
-    let algorithm = if task == PointTask::Corners {
-        "harris"
-    } else {
-        "blob (scale-normalised LoG)"
-    };
-    Ok(TaskReport {
-        task: String::new(),
-        source: source(options, algorithm),
-        dataset: String::new(),
-        frames: dataset.frames.len(),
-        pairs: rep_pairs,
-        headline: match task {
-            PointTask::Corners => Headline {
-                name: "f_at_3px".into(),
-                value: headline_score.f,
-                count: headline_score.counts.truth.max(headline_score.counts.pred),
-            },
-            PointTask::Blobs => Headline {
-                name: "f_at_iou_0.5".into(),
-                value: region.f,
-                count: region_counts.truth.max(region_counts.pred),
-            },
-        },
-        metrics,
-        table,
-        files,
-        notes,
+                    "mean_iou": mean_abs(&state.ious), "mean_centre_error_over_radius": mean_abs(&state.centre_errors)},
     })
 }

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use serde::de::DeserializeOwned;
 
-use super::Task;
 use super::dataset::EvalDataset;
+use super::task::TaskInfo;
 use crate::error::{Error, Result};
 use crate::vision::gray::GrayImage;
 
@@ -148,27 +148,13 @@ pub fn read_edge_png(path: &Path, width: usize, height: usize) -> Result<Option<
     Ok(Some(map))
 }
 
-/// The file a task reads from `PRED/KEY/`, and whether `KEY` is the first frame of a pair
-/// (the pairwise tasks) rather than any frame.
-pub fn prediction_file(task: Task) -> (&'static str, bool) {
-    match task {
-        Task::Edges => ("edges.png", false),
-        Task::Corners => ("corners.csv", false),
-        Task::Blobs => ("blobs.csv", false),
-        Task::Lines => ("lines.json", false),
-        Task::Matches => ("matches.csv", true),
-        Task::Homography => ("homography.json", true),
-        Task::Template => ("template.json", true),
-    }
-}
-
-/// Which predictions of `task` the folder `pred` lacks for `dataset`: the keys of the
-/// frames (or of the first frames of the pairs) with no `PRED/KEY/FILE`, in key order.
+/// Which predictions of the task `info` the folder `pred` lacks for `dataset`: the keys of
+/// the frames (or of the first frames of the pairs) with no `PRED/KEY/FILE`, in key order.
 ///
 /// Errors (usage, exit code 2) when `pred` is not a folder, or when it holds the file for no
 /// frame at all: that is a wrong path or layout, not a detector that found nothing, and
 /// scoring it would report zeros as if they were a result.
-pub fn missing_predictions(dataset: &EvalDataset, task: Task, pred: &Path) -> Result<Vec<String>> {
+pub fn missing_predictions(dataset: &EvalDataset, info: &TaskInfo, pred: &Path) -> Result<Vec<String>> {
     if !pred.is_dir() {
         return Err(Error::Usage(format!(
             "--predictions {}: {} (expected a folder that mirrors the dataset's frame folders, \
@@ -181,7 +167,7 @@ pub fn missing_predictions(dataset: &EvalDataset, task: Task, pred: &Path) -> Re
             }
         )));
     }
-    let (file, pairwise) = prediction_file(task);
+    let (file, pairwise) = (info.prediction_file, info.walk.pairwise());
     let keys: Vec<&str> = if pairwise {
         dataset
             .pairs()
@@ -226,7 +212,7 @@ pub struct HomographyEntry {
     pub instance_id: u32,
     /// Row-major 3x3, any scale.
     #[serde(rename = "H")]
-    pub h: [[f64; 3]; 3],
+    pub h: crate::geometry::Homography,
 }
 
 /// `lines.json`: infinite lines `x cos(theta) + y sin(theta) = rho`.
@@ -298,7 +284,7 @@ mod tests {
         assert!(rows[1][2].is_nan());
         std::fs::write(&path, "u,v\n1,2\n").unwrap();
         let err = read_csv_columns(&path, &["x", "y"], &[]).unwrap_err();
-        assert_eq!(err.exit_code(), 2);
+        assert!(matches!(err, Error::Usage(_) | Error::Input { .. }), "{err}");
         assert!(
             read_csv_columns(&dir.path().join("none.csv"), &["x"], &[])
                 .unwrap()

@@ -52,7 +52,10 @@ impl TaskReport {
     /// Writes `metrics.json` and `metrics.md` into `out`; returns their paths.
     pub fn write(&self, out: &Path) -> Result<Vec<PathBuf>> {
         std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-        let json = serde_json::to_string_pretty(self).map_err(|e| Error::Runtime(format!("metrics.json: {e}")))?;
+        let json = serde_json::to_string_pretty(self).map_err(|e| Error::Encode {
+            path: "metrics.json".into(),
+            message: e.to_string(),
+        })?;
         let json_path = out.join("metrics.json");
         write_atomic(&json_path, json.as_bytes())?;
         let md_path = out.join("metrics.md");

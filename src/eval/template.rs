@@ -14,10 +14,10 @@ use std::path::Path;
 use serde::Serialize;
 use serde_json::json;
 
-use super::dataset::{EvalDataset, FrameData, Visit};
+use super::dataset::{EvalDataset, EvalFrame, FrameData, Visit};
 use super::predictions::{TemplateFile, read_json};
-use super::report::{Headline, TaskReport, fmt3};
-use super::{EvalOptions, overlay_file, progress, source};
+use super::report::{Headline, fmt3};
+use super::task::{Context, Scores, Task, TaskInfo, Walk};
 use crate::error::{Error, Result};
 use crate::image::io::write_atomic;
 use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay};
@@ -92,31 +92,66 @@ fn patch(image: &GrayImage, x: i64, y: i64) -> GrayImage {
     })
 }
 
-/// Scores template matching over the pairs of `dataset`; writes `queries.json` to `out`.
-pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Result<TaskReport> {
-    let pairs = dataset.pairs();
-    let bar = progress(pairs.len(), "eval template", options.quiet);
-    let match_options = TemplateMatchOptions::default();
-    let mut all_queries = Vec::new();
-    let mut errors: Vec<f64> = Vec::new();
-    let (mut hits, mut answered, mut missing) = (0usize, 0usize, 0usize);
-    let mut files = Vec::new();
-    let mut notes = Vec::new();
-    let per_pair = |pi: usize, (fa, da, _): Visit<'_, ()>, (fb, db, _): Visit<'_, ()>| -> Result<()> {
+/// `camsim eval template`: camsim's ZNCC matcher or `template.json` predictions answering
+/// the [`queries`] of each pair, written to `queries.json`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Template;
+
+/// The running totals of [`Template`].
+#[derive(Debug, Default)]
+pub struct TemplateState {
+    match_options: TemplateMatchOptions,
+    queries: Vec<Query>,
+    /// Localisation errors of the answered queries, pixels.
+    errors: Vec<f64>,
+    hits: usize,
+    answered: usize,
+}
+
+impl Task for Template {
+    type Frame = ();
+    type State = TemplateState;
+
+    fn info(&self) -> TaskInfo {
+        TaskInfo {
+            name: "template",
+            summary: "Template matching between consecutive frames (hit rate within 1 px)",
+            algorithm: "zncc over a pyramid",
+            prediction_file: "template.json",
+            missing_note: "pair(s) with queries had no template.json: scored as misses",
+            walk: Walk::Pairs,
+        }
+    }
+
+    fn start(&self, _: &EvalDataset, _: &mut Context<'_>) -> Result<TemplateState> {
+        Ok(TemplateState::default())
+    }
+
+    fn frame(&self, _: &mut Context<'_>, _: &mut TemplateState, _: usize, _: &EvalFrame, _: &FrameData) -> Result<()> {
+        Ok(())
+    }
+
+    fn pair(
+        &self,
+        cx: &mut Context<'_>,
+        state: &mut TemplateState,
+        index: usize,
+        (fa, da, _): Visit<'_, ()>,
+        (fb, db, _): Visit<'_, ()>,
+    ) -> Result<()> {
         let qs = queries(da, db, &fa.key, &fb.key);
-        let found: Vec<Option<(f64, f64)>> = match &options.predictions {
+        let found: Vec<Option<(f64, f64)>> = match cx.prediction_path(&fa.key, "template.json") {
             None => qs
                 .iter()
                 .map(|q| {
-                    best_match(&db.gray, &patch(&da.gray, q.x, q.y), &match_options)
+                    best_match(&db.gray, &patch(&da.gray, q.x, q.y), &state.match_options)
                         .map(|m| (m.x_px as f64, m.y_px as f64))
                 })
                 .collect(),
-            Some(pred) => {
-                let file: Option<TemplateFile> =
-                    read_json(&pred.join(&fa.key).join("template.json"), "a template file")?;
+            Some(path) => {
+                let file: Option<TemplateFile> = read_json(&path, "a template file")?;
                 if file.is_none() && !qs.is_empty() {
-                    missing += 1;
+                    cx.missing();
                 }
                 let entries = file.map(|f| f.matches).unwrap_or_default();
                 qs.iter()
@@ -124,14 +159,16 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
                     .collect()
             }
         };
-        let mut overlay = (pi < options.overlays).then(|| Overlay::from_rgb(db.width, db.height, &db.rgb));
+        let mut overlay = cx
+            .wants_overlay(index)
+            .then(|| Overlay::from_rgb(db.width, db.height, &db.rgb));
         for (q, f) in qs.iter().zip(&found) {
             let error = f.map(|(x, y)| (x - q.truth_x).hypot(y - q.truth_y));
             if let Some(e) = error {
-                answered += 1;
-                errors.push(e);
+                state.answered += 1;
+                state.errors.push(e);
                 if e <= HIT_RADIUS_PX {
-                    hits += 1;
+                    state.hits += 1;
                 }
             }
             if let Some(o) = overlay.as_mut() {
@@ -144,82 +181,82 @@ pub fn evaluate(dataset: &EvalDataset, out: &Path, options: &EvalOptions) -> Res
             }
         }
         if let Some(o) = overlay {
-            let file = overlay_file(&fa.key);
-            o.save(&out.join(&file))?;
-            files.push(file);
+            cx.save_overlay(&fa.key, &o)?;
         }
-        all_queries.extend(qs);
-        bar.inc(1);
+        state.queries.extend(qs);
         Ok(())
-    };
-    dataset.walk(|_, _, _| Ok(()), per_pair)?;
-    bar.finish_and_clear();
-    let text = serde_json::to_string_pretty(&json!({"patch_px": PATCH_PX, "queries": all_queries}))
-        .map_err(|e| Error::Runtime(format!("queries.json: {e}")))?;
-    write_atomic(&out.join("queries.json"), text.as_bytes())?;
-    files.push("queries.json".into());
-    if missing > 0 {
-        notes.push(format!(
-            "{missing} pair(s) with queries had no template.json: scored as misses"
-        ));
     }
-    let n = all_queries.len();
-    let hit_rate = if n > 0 { hits as f64 / n as f64 } else { 0.0 };
-    errors.sort_by(|a, b| a.total_cmp(b));
-    let median = errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN);
-    let within: Vec<f64> = errors.iter().copied().filter(|&e| e <= HIT_RADIUS_PX).collect();
-    let mean_hit = if within.is_empty() {
-        f64::NAN
-    } else {
-        within.iter().sum::<f64>() / within.len() as f64
-    };
-    if !errors.is_empty() {
-        let cdf: Vec<(f64, f64)> = errors
-            .iter()
-            .enumerate()
-            .map(|(i, &e)| (e.max(1e-3), (i + 1) as f64 / n as f64))
-            .collect();
-        plot_png(
-            &out.join("error_cdf.png"),
-            "Template matching: cumulative error",
-            "error (px)",
-            "fraction of queries",
-            &[Series {
-                name: "queries".into(),
-                points: cdf,
-                color: (30, 90, 200),
-                line: true,
-            }],
-            Scale::Log,
-            Scale::Linear,
-            (640, 400),
-        )?;
-        files.push("error_cdf.png".into());
+
+    fn finish(&self, cx: &mut Context<'_>, state: TemplateState) -> Result<Scores> {
+        let TemplateState {
+            queries,
+            mut errors,
+            hits,
+            answered,
+            ..
+        } = state;
+        let text = serde_json::to_string_pretty(&json!({"patch_px": PATCH_PX, "queries": queries})).map_err(|e| {
+            Error::Encode {
+                path: "queries.json".into(),
+                message: e.to_string(),
+            }
+        })?;
+        cx.write_file("queries.json", |path| write_atomic(path, text.as_bytes()))?;
+        let n = queries.len();
+        let hit_rate = if n > 0 { hits as f64 / n as f64 } else { 0.0 };
+        errors.sort_by(|a, b| a.total_cmp(b));
+        let median = errors.get(errors.len() / 2).copied().unwrap_or(f64::NAN);
+        let within: Vec<f64> = errors.iter().copied().filter(|&e| e <= HIT_RADIUS_PX).collect();
+        let mean_hit = if within.is_empty() {
+            f64::NAN
+        } else {
+            within.iter().sum::<f64>() / within.len() as f64
+        };
+        if !errors.is_empty() {
+            cx.write_file("error_cdf.png", |path| plot_cdf(path, &errors, n))?;
+        }
+        let table = vec![
+            (format!("hit rate within {HIT_RADIUS_PX} px"), fmt3(hit_rate)),
+            ("queries / answered".to_string(), format!("{n} / {answered}")),
+            (
+                "median error (px) / mean error of hits (px)".into(),
+                format!("{} / {}", fmt3(median), fmt3(mean_hit)),
+            ),
+        ];
+        let metrics = json!({"hit_radius_px": HIT_RADIUS_PX, "hit_rate": hit_rate, "queries": n, "answered": answered,
+                             "hits": hits, "median_error_px": median, "mean_error_of_hits_px": mean_hit, "patch_px": PATCH_PX});
+        Ok(Scores {
+            headline: Headline {
+                name: "hit_rate_1px".into(),
+                value: hit_rate,
+                count: n,
+            },
+            metrics,
+            table,
+        })
     }
-    let table = vec![
-        (format!("hit rate within {HIT_RADIUS_PX} px"), fmt3(hit_rate)),
-        ("queries / answered".to_string(), format!("{n} / {answered}")),
-        (
-            "median error (px) / mean error of hits (px)".into(),
-            format!("{} / {}", fmt3(median), fmt3(mean_hit)),
-        ),
-    ];
-    let metrics = json!({"hit_radius_px": HIT_RADIUS_PX, "hit_rate": hit_rate, "queries": n, "answered": answered,
-                         "hits": hits, "median_error_px": median, "mean_error_of_hits_px": mean_hit, "patch_px": PATCH_PX});
-    Ok(TaskReport {
-        task: String::new(),
-        source: source(options, "zncc over a pyramid"),
-        dataset: String::new(),
-        frames: dataset.frames.len(),
-        pairs: pairs.len(),
-        headline: Headline {
-            name: "hit_rate_1px".into(),
-            value: hit_rate,
-            count: n,
-        },
-        metrics,
-        table,
-        files,
-        notes,
-    })
+}
+
+/// `error_cdf.png`: the cumulative distribution of the sorted `errors` over `n` queries.
+fn plot_cdf(path: &Path, errors: &[f64], n: usize) -> Result<()> {
+    let cdf: Vec<(f64, f64)> = errors
+        .iter()
+        .enumerate()
+        .map(|(i, &e)| (e.max(1e-3), (i + 1) as f64 / n as f64))
+        .collect();
+    plot_png(
+        path,
+        "Template matching: cumulative error",
+        "error (px)",
+        "fraction of queries",
+        &[Series {
+            name: "queries".into(),
+            points: cdf,
+            color: (30, 90, 200),
+            line: true,
+        }],
+        Scale::Log,
+        Scale::Linear,
+        (640, 400),
+    )
 }

@@ -132,7 +132,10 @@ fn sensor(x: &mut Xml, scene: &Scene, time_s: f64) {
             x.prop(
                 "float",
                 "aperture_radius",
-                &num(tl.aperture_radius_m(cam.lens.focal_length_mm)),
+                &num(crate::camera::lens::aperture_radius_m(
+                    cam.lens.focal_length_mm,
+                    cam.exposure.unmetered_f_number(),
+                )),
             );
             x.prop("float", "focus_distance", &num(tl.focus_distance_m));
         }
@@ -319,7 +322,10 @@ pub fn export_mitsuba(scene: &Scene, dir: &Path, options: &ExportOptions) -> Res
     report.baked = sink.baked;
     let json_path = dir.join("export.json");
     report.files.push(json_path.clone());
-    let text = serde_json::to_string_pretty(&report).map_err(|e| Error::Runtime(format!("export.json: {e}")))?;
+    let text = serde_json::to_string_pretty(&report).map_err(|e| Error::Encode {
+        path: "export.json".into(),
+        message: e.to_string(),
+    })?;
     write_atomic(&json_path, text.as_bytes())?;
     Ok(report)
 }

@@ -41,23 +41,84 @@ pub fn is_unknown_flow(u: f32, v: f32) -> bool {
     u.abs() > UNKNOWN_FLOW_THRESHOLD || v.abs() > UNKNOWN_FLOW_THRESHOLD
 }
 
+/// Why flow planes cannot be written as a `.flo` file.
+#[derive(Debug, thiserror::Error)]
+enum PlaneError {
+    /// A side is 0 or above [`FLO_MAX_DIM`].
+    #[error("flow size {width}x{height} is outside 1..={FLO_MAX_DIM} pixels per side")]
+    Size { width: u32, height: u32 },
+    /// A plane does not hold `width * height` values.
+    #[error("flow planes hold {u} (u) and {v} (v) values, expected {width}x{height} = {n}")]
+    Planes {
+        u: usize,
+        v: usize,
+        width: u32,
+        height: u32,
+        n: usize,
+    },
+}
+
 /// Checks `width` and `height` against [`FLO_MAX_DIM`] and the plane lengths against
 /// `width * height`.
-fn check_planes(width: u32, height: u32, u: &[f32], v: &[f32]) -> std::result::Result<(), String> {
+fn check_planes(width: u32, height: u32, u: &[f32], v: &[f32]) -> std::result::Result<(), PlaneError> {
     if width == 0 || height == 0 || width > FLO_MAX_DIM || height > FLO_MAX_DIM {
-        return Err(format!(
-            "flow size {width}x{height} is outside 1..={FLO_MAX_DIM} pixels per side"
-        ));
+        return Err(PlaneError::Size { width, height });
     }
     let n = width as usize * height as usize;
     if u.len() != n || v.len() != n {
-        return Err(format!(
-            "flow planes hold {} (u) and {} (v) values, expected {width}x{height} = {n}",
-            u.len(),
-            v.len()
-        ));
+        return Err(PlaneError::Planes {
+            u: u.len(),
+            v: v.len(),
+            width,
+            height,
+            n,
+        });
     }
     Ok(())
+}
+
+/// Why bytes are not a well-formed Middlebury `.flo` file (see [`decode_flo`]). Displayed as
+/// `not a valid .flo file: ...`, without a path ([`read_flo`] adds it).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FloError {
+    /// Fewer bytes than the 12-byte header.
+    #[error("not a valid .flo file: {len} bytes, shorter than the 12-byte header")]
+    Short {
+        /// The number of bytes.
+        len: usize,
+    },
+    /// The first four bytes are not `PIEH`.
+    #[error("not a valid .flo file: tag is {text:?} (f32 {tag}), expected \"PIEH\" (f32 202021.25)")]
+    Tag {
+        /// The four tag bytes, as text (lossy UTF-8).
+        text: String,
+        /// The tag bytes read as a little-endian f32.
+        tag: f32,
+    },
+    /// A header width or height outside `1..=2^16`.
+    #[error("not a valid .flo file: header size {width}x{height} is outside 1..={max} pixels per side")]
+    Size {
+        /// The header's width.
+        width: i32,
+        /// The header's height.
+        height: i32,
+        /// The largest side accepted, [`FLO_MAX_DIM`].
+        max: i32,
+    },
+    /// A length other than `12 + 8 * width * height` bytes.
+    #[error("not a valid .flo file: {what}: {len} bytes, a {width}x{height} flow needs {expected}")]
+    Length {
+        /// `truncated` or `too long`.
+        what: &'static str,
+        /// The number of bytes.
+        len: usize,
+        /// The header's width.
+        width: i32,
+        /// The header's height.
+        height: i32,
+        /// The number of bytes the header calls for.
+        expected: u64,
+    },
 }
 
 /// Encodes a flow field (pixels; `u` rightwards, `v` downwards; row-major, row 0 at the top) as
@@ -85,26 +146,29 @@ pub fn encode_flo(width: u32, height: u32, u: &[f32], v: &[f32]) -> Vec<u8> {
 /// Decodes the bytes of a Middlebury `.flo` file into `(width, height, u, v)` (pixels,
 /// row-major, row 0 at the top), every value bit for bit.
 ///
-/// Errors (`Error::Runtime`, without a path; [`read_flo`] adds it) on a wrong tag, a width or
+/// Errors ([`FloError`], without a path; [`read_flo`] adds it) on a wrong tag, a width or
 /// height outside `1..=2^16`, or a length other than `12 + 8 * width * height` bytes.
-pub fn decode_flo(bytes: &[u8]) -> Result<(u32, u32, Vec<f32>, Vec<f32>)> {
-    let bad = |msg: String| Error::Runtime(format!("not a valid .flo file: {msg}"));
+pub fn decode_flo(bytes: &[u8]) -> std::result::Result<(u32, u32, Vec<f32>, Vec<f32>), FloError> {
     if bytes.len() < HEADER_BYTES {
-        return Err(bad(format!("{} bytes, shorter than the 12-byte header", bytes.len())));
+        return Err(FloError::Short { len: bytes.len() });
     }
     let word = |i: usize| [bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]];
     let tag = f32::from_le_bytes(word(0));
     if tag != FLO_TAG {
-        return Err(bad(format!(
-            "tag is {:?} (f32 {tag}), expected \"PIEH\" (f32 202021.25)",
-            String::from_utf8_lossy(&bytes[0..4])
-        )));
+        return Err(FloError::Tag {
+            text: String::from_utf8_lossy(&bytes[0..4]).into_owned(),
+            tag,
+        });
     }
     let w = i32::from_le_bytes(word(4));
     let h = i32::from_le_bytes(word(8));
     let max = FLO_MAX_DIM as i32;
     if w <= 0 || h <= 0 || w > max || h > max {
-        return Err(bad(format!("header size {w}x{h} is outside 1..={max} pixels per side")));
+        return Err(FloError::Size {
+            width: w,
+            height: h,
+            max,
+        });
     }
     let n = w as usize * h as usize;
     let expected = HEADER_BYTES as u64 + 8 * n as u64;
@@ -114,10 +178,13 @@ pub fn decode_flo(bytes: &[u8]) -> Result<(u32, u32, Vec<f32>, Vec<f32>)> {
         } else {
             "too long"
         };
-        return Err(bad(format!(
-            "{what}: {} bytes, a {w}x{h} flow needs {expected}",
-            bytes.len()
-        )));
+        return Err(FloError::Length {
+            what,
+            len: bytes.len(),
+            width: w,
+            height: h,
+            expected,
+        });
     }
     let mut u = Vec::with_capacity(n);
     let mut v = Vec::with_capacity(n);
@@ -131,11 +198,13 @@ pub fn decode_flo(bytes: &[u8]) -> Result<(u32, u32, Vec<f32>, Vec<f32>)> {
 /// Writes a flow field (pixels; `u` rightwards, `v` downwards; row-major, row 0 at the top) as a
 /// Middlebury `.flo` file, atomically (see [`write_atomic`]).
 ///
-/// Errors (`Error::Runtime`) if `width` or `height` is outside `1..=2^16` or the planes do not
+/// Errors (`Error::Encode`, naming the path) if `width` or `height` is outside `1..=2^16` or the planes do not
 /// hold `width * height` values each; `Error::Io` if the file cannot be written.
 pub fn write_flo(path: &Path, width: u32, height: u32, u: &[f32], v: &[f32]) -> Result<()> {
-    check_planes(width, height, u, v)
-        .map_err(|e| Error::Runtime(format!("{}: cannot write .flo: {e}", path.display())))?;
+    check_planes(width, height, u, v).map_err(|e| Error::Encode {
+        path: path.to_path_buf(),
+        message: format!("cannot write .flo: {e}"),
+    })?;
     write_atomic(path, &encode_flo(width, height, u, v))
 }
 
@@ -144,10 +213,13 @@ pub fn write_flo(path: &Path, width: u32, height: u32, u: &[f32], v: &[f32]) -> 
 ///
 /// Errors: `Error::Usage` (exit code 2) for a missing path, a folder, a pipe, a device or a
 /// file over [`crate::input::BINARY_MAX_BYTES`]; `Error::Io` if it cannot be read;
-/// `Error::Runtime`, naming the path, if it is not a well-formed `.flo` file (see [`decode_flo`]).
+/// `Error::Format`, naming the path, if it is not a well-formed `.flo` file (see [`decode_flo`]).
 pub fn read_flo(path: &Path) -> Result<(u32, u32, Vec<f32>, Vec<f32>)> {
     let bytes = crate::input::read_bytes(path, ".flo flow file", crate::input::BINARY_MAX_BYTES)?;
-    decode_flo(&bytes).map_err(|e| Error::Runtime(format!("{}: {e}", path.display())))
+    decode_flo(&bytes).map_err(|e| Error::Format {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
 }
 
 #[cfg(test)]
@@ -214,7 +286,7 @@ mod tests {
         let bytes = encode_flo(w, h, &u, &v);
         for len in 0..bytes.len() {
             let e = decode_flo(&bytes[..len]).unwrap_err();
-            assert!(matches!(e, Error::Runtime(_)), "{e}");
+            assert!(matches!(e, FloError::Short { .. } | FloError::Length { .. }), "{e}");
         }
         let mut long = bytes.clone();
         long.push(0);
@@ -251,7 +323,10 @@ mod tests {
         assert!(msg.contains("short.flo") && msg.contains("header"), "{msg}");
         let missing = dir.path().join("missing.flo");
         let e = read_flo(&missing).unwrap_err();
-        assert!(e.exit_code() == 2 && e.to_string().contains("missing.flo"), "{e}");
+        assert!(
+            matches!(e, Error::Usage(_)) && e.to_string().contains("missing.flo"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -259,7 +334,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("bad.flo");
         let e = write_flo(&path, 2, 2, &[0.0; 4], &[0.0; 3]).unwrap_err();
-        assert!(matches!(e, Error::Runtime(_)), "{e}");
+        assert!(matches!(e, Error::Encode { .. }), "{e}");
         assert!(write_flo(&path, 0, 2, &[], &[]).is_err());
         assert!(!path.exists());
     }

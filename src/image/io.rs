@@ -57,7 +57,10 @@ pub fn write_exr(path: &Path, image: &Image<f32>) -> Result<()> {
     let result = exr::image::Image::from_layer(layer).write().to_file(&tmp);
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
-        return Err(Error::Runtime(format!("{}: cannot write EXR: {e}", path.display())));
+        return Err(Error::Encode {
+            path: path.to_path_buf(),
+            message: format!("cannot write EXR: {e}"),
+        });
     }
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
@@ -65,12 +68,14 @@ pub fn write_exr(path: &Path, image: &Image<f32>) -> Result<()> {
 /// Reads every f32 (or f16, converted) channel of the first layer of an OpenEXR file.
 pub fn read_exr(path: &Path) -> Result<Image<f32>> {
     use exr::prelude::read_all_flat_layers_from_file;
-    let img = read_all_flat_layers_from_file(path)
-        .map_err(|e| Error::Runtime(format!("{}: cannot read EXR: {e}", path.display())))?;
-    let layer = img
-        .layer_data
-        .first()
-        .ok_or_else(|| Error::Runtime(format!("{}: EXR has no layer", path.display())))?;
+    let img = read_all_flat_layers_from_file(path).map_err(|e| Error::Format {
+        path: path.to_path_buf(),
+        message: format!("cannot read EXR: {e}"),
+    })?;
+    let layer = img.layer_data.first().ok_or_else(|| Error::Format {
+        path: path.to_path_buf(),
+        message: "EXR has no layer".to_string(),
+    })?;
     let size = layer.size;
     let mut out = Image::new(size.0 as u32, size.1 as u32);
     for ch in &layer.channel_data.list {
@@ -80,13 +85,21 @@ pub fn read_exr(path: &Path) -> Result<Image<f32>> {
     Ok(out)
 }
 
+/// The error of a PNG encoder that failed on the data for `path`.
+fn png_error(path: &Path, e: image::ImageError) -> Error {
+    Error::Encode {
+        path: path.to_path_buf(),
+        message: format!("cannot encode PNG: {e}"),
+    }
+}
+
 /// Writes 16-bit greyscale values (row-major) as a PNG, atomically.
 pub fn write_png_gray16(path: &Path, width: u32, height: u32, values: &[u16]) -> Result<()> {
     let bytes_in: Vec<u8> = values.iter().flat_map(|v| v.to_ne_bytes()).collect();
     let mut bytes = Vec::new();
     let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
     image::ImageEncoder::write_image(encoder, &bytes_in, width, height, image::ExtendedColorType::L16)
-        .map_err(|e| Error::Runtime(format!("{}: cannot encode PNG: {e}", path.display())))?;
+        .map_err(|e| png_error(path, e))?;
     write_atomic(path, &bytes)
 }
 
@@ -95,7 +108,7 @@ pub fn write_png_rgb8(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Resul
     let mut bytes = Vec::new();
     let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
     image::ImageEncoder::write_image(encoder, rgb, width, height, image::ExtendedColorType::Rgb8)
-        .map_err(|e| Error::Runtime(format!("{}: cannot encode PNG: {e}", path.display())))?;
+        .map_err(|e| png_error(path, e))?;
     write_atomic(path, &bytes)
 }
 

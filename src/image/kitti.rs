@@ -82,16 +82,16 @@ pub fn dequantize_kitti(q: u16) -> f32 {
 fn check_size(path: &Path, width: u32, height: u32, lens: &[usize]) -> Result<usize> {
     let n = width as usize * height as usize;
     if width == 0 || height == 0 {
-        return Err(Error::Runtime(format!(
-            "{}: cannot write a {width}x{height} PNG (both sides must be at least 1 pixel)",
-            path.display()
-        )));
+        return Err(Error::Encode {
+            path: path.to_path_buf(),
+            message: format!("cannot write a {width}x{height} PNG (both sides must be at least 1 pixel)"),
+        });
     }
     if let Some(len) = lens.iter().find(|&&l| l != n) {
-        return Err(Error::Runtime(format!(
-            "{}: cannot write PNG: a plane holds {len} values, expected {width}x{height} = {n}",
-            path.display()
-        )));
+        return Err(Error::Encode {
+            path: path.to_path_buf(),
+            message: format!("cannot write PNG: a plane holds {len} values, expected {width}x{height} = {n}"),
+        });
     }
     Ok(n)
 }
@@ -102,25 +102,31 @@ fn write_png16(path: &Path, width: u32, height: u32, samples: &[u16], color: ima
     let bytes_in: Vec<u8> = samples.iter().flat_map(|v| v.to_ne_bytes()).collect();
     let mut bytes = Vec::new();
     let encoder = image::codecs::png::PngEncoder::new(&mut bytes);
-    image::ImageEncoder::write_image(encoder, &bytes_in, width, height, color)
-        .map_err(|e| Error::Runtime(format!("{}: cannot encode PNG: {e}", path.display())))?;
+    image::ImageEncoder::write_image(encoder, &bytes_in, width, height, color).map_err(|e| Error::Encode {
+        path: path.to_path_buf(),
+        message: format!("cannot encode PNG: {e}"),
+    })?;
     write_atomic(path, &bytes)
 }
 
 /// Reads a PNG file and decodes it, whatever its colour type.
 fn read_png(path: &Path) -> Result<image::DynamicImage> {
     let bytes = crate::input::read_bytes(path, "PNG file", crate::input::BINARY_MAX_BYTES)?;
-    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
-        .map_err(|e| Error::Runtime(format!("{}: cannot decode PNG: {e}", path.display())))
+    image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).map_err(|e| Error::Format {
+        path: path.to_path_buf(),
+        message: format!("cannot decode PNG: {e}"),
+    })
 }
 
 /// An error for a PNG of the wrong colour type.
 fn wrong_type(path: &Path, img: &image::DynamicImage, expected: &str) -> Error {
-    Error::Runtime(format!(
-        "{}: PNG is {:?}, expected {expected} (values would not mean what they say if converted)",
-        path.display(),
-        img.color()
-    ))
+    Error::Format {
+        path: path.to_path_buf(),
+        message: format!(
+            "PNG is {:?}, expected {expected} (values would not mean what they say if converted)",
+            img.color()
+        ),
+    }
 }
 
 /// Writes a flow field (pixels; `u` rightwards, `v` downwards; row-major, row 0 at the top) as a
@@ -129,7 +135,7 @@ fn wrong_type(path: &Path, img: &image::DynamicImage, expected: &str) -> Error {
 /// about `[-512, 512)` px); invalid pixels are `(0, 0, 0)`. So flow beyond the format's range
 /// is marked invalid, never clamped into a wrong valid value (the devkit clamps).
 ///
-/// Errors (`Error::Runtime`) on a zero size or planes that do not hold `width * height` values;
+/// Errors (`Error::Encode`, naming the path) on a zero size or planes that do not hold `width * height` values;
 /// `Error::Io` if the file cannot be written.
 pub fn write_kitti_flow(path: &Path, width: u32, height: u32, u: &[f32], v: &[f32], valid: &[bool]) -> Result<()> {
     let n = check_size(path, width, height, &[u.len(), v.len(), valid.len()])?;
@@ -146,7 +152,7 @@ pub fn write_kitti_flow(path: &Path, width: u32, height: u32, u: &[f32], v: &[f3
 /// Reads a KITTI 2015 flow PNG (16-bit RGB; see the module docs). Invalid pixels (`B == 0`) read
 /// as `u = v = 0`.
 ///
-/// Errors: `Error::Io` if the file cannot be read; `Error::Runtime`, naming the path, if it is not
+/// Errors: `Error::Io` if the file cannot be read; `Error::Format`, naming the path, if it is not
 /// a decodable PNG or not 16-bit RGB.
 pub fn read_kitti_flow(path: &Path) -> Result<KittiFlow> {
     let img = read_png(path)?;
@@ -192,7 +198,7 @@ pub fn depth_mm_to_m(mm: u16) -> f32 {
 /// Writes a depth map (metres, distance along the camera's optical axis, row-major, row 0 at the
 /// top) as a 16-bit grey PNG in millimetres, atomically (see [`depth_m_to_mm`]: 0 = no depth).
 ///
-/// Errors (`Error::Runtime`) on a zero size or a plane that does not hold `width * height`
+/// Errors (`Error::Encode`, naming the path) on a zero size or a plane that does not hold `width * height`
 /// values; `Error::Io` if the file cannot be written.
 pub fn write_depth_mm_png(path: &Path, width: u32, height: u32, depth_z_m: &[f32]) -> Result<()> {
     check_size(path, width, height, &[depth_z_m.len()])?;
@@ -211,7 +217,7 @@ pub fn read_depth_mm_png(path: &Path) -> Result<(u32, u32, Vec<u16>)> {
 /// Reads a 16-bit greyscale PNG (such as camsim's instance-id maps, written by
 /// `io::write_png_gray16`): `(width, height, values)`, row-major, row 0 at the top.
 ///
-/// Errors: `Error::Io` if the file cannot be read; `Error::Runtime`, naming the path, if it is not
+/// Errors: `Error::Io` if the file cannot be read; `Error::Format`, naming the path, if it is not
 /// a decodable PNG or not 16-bit grey (an 8-bit or colour PNG is refused, not converted).
 pub fn read_png_gray16(path: &Path) -> Result<(u32, u32, Vec<u16>)> {
     let img = read_png(path)?;
@@ -368,7 +374,7 @@ mod tests {
         for len in 0..bytes.len() {
             std::fs::write(&cut, &bytes[..len]).unwrap();
             match read_kitti_flow(&cut) {
-                Err(Error::Runtime(_)) => {}
+                Err(Error::Format { .. }) => {}
                 // The decoder does not insist on the final 12-byte IEND chunk; the pixels it
                 // returns then are complete (checked against the full file).
                 Ok(f) if len >= bytes.len() - 12 => assert_eq!(f, good),

@@ -106,44 +106,74 @@ impl Layers {
 
     /// Checks what the file format needs: a nonzero size, every plane `width * height` long, and
     /// unique non-empty printable-ASCII names of at most 255 bytes.
-    fn validate(&self) -> std::result::Result<(), String> {
+    fn validate(&self) -> std::result::Result<(), LayersError> {
         if self.width == 0 || self.height == 0 {
-            return Err(format!("size {}x{} has a zero side", self.width, self.height));
+            return Err(LayersError::ZeroSize {
+                width: self.width,
+                height: self.height,
+            });
         }
         if self.channels.is_empty() {
-            return Err("no channels".into());
+            return Err(LayersError::NoChannels);
         }
         let n = self.width as usize * self.height as usize;
         let mut names: Vec<&str> = Vec::with_capacity(self.channels.len());
         for (name, plane) in &self.channels {
             if name.is_empty() || name.len() > 255 || !name.bytes().all(|b| b.is_ascii_graphic()) {
-                return Err(format!("channel name {name:?} is not 1-255 printable ASCII characters"));
+                return Err(LayersError::BadName(name.clone()));
             }
             if plane.len() != n {
-                return Err(format!("channel {name} holds {} values, expected {n}", plane.len()));
+                return Err(LayersError::Length {
+                    name: name.clone(),
+                    len: plane.len(),
+                    expected: n,
+                });
             }
             names.push(name);
         }
         names.sort_unstable();
         if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
-            return Err(format!("channel {} appears twice", w[0]));
+            return Err(LayersError::Duplicate(w[0].to_string()));
         }
         Ok(())
     }
+}
+
+/// Why [`Layers`] cannot be written as an OpenEXR file.
+#[derive(Debug, thiserror::Error)]
+enum LayersError {
+    /// A side is 0.
+    #[error("size {width}x{height} has a zero side")]
+    ZeroSize { width: u32, height: u32 },
+    /// No channel at all.
+    #[error("no channels")]
+    NoChannels,
+    /// A name that is empty, longer than 255 bytes or not printable ASCII.
+    #[error("channel name {0:?} is not 1-255 printable ASCII characters")]
+    BadName(String),
+    /// A plane that does not hold `width * height` values.
+    #[error("channel {name} holds {len} values, expected {expected}")]
+    Length { name: String, len: usize, expected: usize },
+    /// Two channels of one name.
+    #[error("channel {0} appears twice")]
+    Duplicate(String),
 }
 
 /// Writes `layers` as a single-part scanline OpenEXR file (ZIP compression, channels sorted by
 /// name, f32 as `FLOAT`, u32 as `UINT`), atomically: to a temporary file beside `path`, then
 /// renamed.
 ///
-/// Errors (`Error::Runtime`, naming the path) on a zero size, no channels, a plane of the wrong
+/// Errors (`Error::Encode`, naming the path) on a zero size, no channels, a plane of the wrong
 /// length, or a bad or duplicate name, or if encoding fails; `Error::Io` if the rename fails.
 pub fn write_layers_exr(path: &Path, layers: &Layers) -> Result<()> {
     use exr::prelude::{
         AnyChannel, AnyChannels, Encoding, FlatSamples, Layer, LayerAttributes, SmallVec, Text, WritableImage,
     };
-    let fail = |e: String| Error::Runtime(format!("{}: cannot write EXR: {e}", path.display()));
-    layers.validate().map_err(fail)?;
+    let fail = |e: String| Error::Encode {
+        path: path.to_path_buf(),
+        message: format!("cannot write EXR: {e}"),
+    };
+    layers.validate().map_err(|e| fail(e.to_string()))?;
     let mut channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::new();
     for (name, plane) in &layers.channels {
         let text = Text::new_or_none(name).ok_or_else(|| fail(format!("channel name {name:?}")))?;
@@ -178,10 +208,13 @@ pub fn write_layers_exr(path: &Path, layers: &Layers) -> Result<()> {
 ///
 /// Errors: `Error::Usage` (exit code 2) for a missing path, a folder, a pipe, a device or a
 /// file over [`crate::input::BINARY_MAX_BYTES`]; `Error::Io` if it cannot be read;
-/// `Error::Runtime`, naming the path, if it is not a readable OpenEXR file.
+/// `Error::Format`, naming the path, if it is not a readable OpenEXR file.
 pub fn read_layers_exr(path: &Path) -> Result<Layers> {
     use exr::prelude::{FlatSamples, ReadChannels, ReadLayers, read};
-    let fail = |e: String| Error::Runtime(format!("{}: cannot read EXR: {e}", path.display()));
+    let fail = |e: String| Error::Format {
+        path: path.to_path_buf(),
+        message: format!("cannot read EXR: {e}"),
+    };
     let bytes = crate::input::read_bytes(path, "OpenEXR file", crate::input::BINARY_MAX_BYTES)?;
     let image = read()
         .no_deep_data()
@@ -326,11 +359,14 @@ mod tests {
         let path = dir.path().join("t.exr");
         std::fs::write(&path, b"P6\n1 1\n255\n\0\0\0").unwrap();
         let e = read_layers_exr(&path).unwrap_err();
-        assert!(matches!(e, Error::Runtime(_)) && e.to_string().contains("t.exr"), "{e}");
+        assert!(
+            matches!(e, Error::Format { .. }) && e.to_string().contains("t.exr"),
+            "{e}"
+        );
         // A missing file is bad input (exit code 2) naming the path.
         let e = read_layers_exr(&dir.path().join("no.exr")).unwrap_err();
         assert!(
-            e.exit_code() == 2 && e.to_string().contains("no.exr: OpenEXR file not found"),
+            matches!(e, Error::Usage(_)) && e.to_string().contains("no.exr: OpenEXR file not found"),
             "{e}"
         );
 
@@ -340,7 +376,11 @@ mod tests {
         for len in 0..bytes.len() {
             std::fs::write(&cut, &bytes[..len]).unwrap();
             let r = read_layers_exr(&cut);
-            assert!(matches!(r, Err(Error::Runtime(_))), "{len} of {}: {r:?}", bytes.len());
+            assert!(
+                matches!(r, Err(Error::Format { .. })),
+                "{len} of {}: {r:?}",
+                bytes.len()
+            );
         }
     }
 

@@ -18,7 +18,7 @@ use crate::integrator::world::World;
 use crate::light::{Light, LightSample};
 use crate::material::Bsdf;
 use crate::math::{Frame, Vec2, Vec3, power_heuristic};
-use crate::sampler::PixelSampler;
+use crate::random::RandomStream;
 use crate::scene::{RenderSettings, Scene};
 use rayon::prelude::*;
 
@@ -50,6 +50,9 @@ pub struct PathTracer<'a> {
     pub frame_time_s: f64,
     /// Exposure time T over which samples are spread (0: an instant).
     pub shutter_s: f64,
+    /// The f-number the camera rays pass through a thin lens at (a pinhole ignores it): the
+    /// frame's chosen [`crate::camera::exposure::ExposureSettings::f_number`].
+    pub f_number: f64,
 }
 
 impl<'a> PathTracer<'a> {
@@ -68,6 +71,7 @@ impl<'a> PathTracer<'a> {
             camera: scene.camera.clone(),
             frame_time_s: 0.0,
             shutter_s: 0.0,
+            f_number: scene.camera.exposure.unmetered_f_number(),
         }
     }
 
@@ -76,6 +80,14 @@ impl<'a> PathTracer<'a> {
     pub fn with_time(mut self, frame_time_s: f64, shutter_s: f64) -> Self {
         self.frame_time_s = frame_time_s;
         self.shutter_s = shutter_s;
+        self
+    }
+
+    /// The same tracer rendering through a thin lens at f-number `f_number` (the frame's
+    /// chosen one) instead of the one known without metering
+    /// ([`crate::camera::program::ExposureProgram::unmetered_f_number`], the default).
+    pub fn with_f_number(mut self, f_number: f64) -> Self {
+        self.f_number = f_number;
         self
     }
 
@@ -89,7 +101,7 @@ impl<'a> PathTracer<'a> {
     /// with one path whose random numbers come from `sampler`.
     /// `time_s` places moving objects.
     #[inline(always)]
-    pub fn li(&self, origin: Vec3, dir: Vec3, time_s: f64, sampler: &mut PixelSampler) -> Vec3 {
+    pub fn li(&self, origin: Vec3, dir: Vec3, time_s: f64, sampler: &mut RandomStream) -> Vec3 {
         let scene = self.scene;
         let mut l = Vec3::ZERO;
         let mut beta = Vec3::ONE;
@@ -102,7 +114,7 @@ impl<'a> PathTracer<'a> {
         // densities for MIS are measured from there, as next-event estimation measures them.
         let mut prev_p = origin;
         for segment in 1..=self.max_depth {
-            sampler.set_dimension(CAMERA_DIMS + (segment - 1) * DIMS_PER_BOUNCE);
+            sampler.set_counter((CAMERA_DIMS + (segment - 1) * DIMS_PER_BOUNCE) as u64);
             let Some(world_hit) = self.world.intersect(o, d, f32::INFINITY, time_s) else {
                 if let Some(le) = self.environment {
                     let w = if prev_delta {
@@ -156,7 +168,7 @@ impl<'a> PathTracer<'a> {
 
             // Next-event estimation: every always-sampled delta light, then one light drawn
             // from the power distribution.
-            let u_pick = sampler.next_1d();
+            let u_pick = sampler.next_f32();
             let u_light = sampler.next_2d();
             // Lights are sampled from the hit point itself; only the shadow rays start off
             // the surface (see `direct`).
@@ -172,7 +184,7 @@ impl<'a> PathTracer<'a> {
             }
 
             // Continue the path by sampling the BSDF.
-            let u_lobe = sampler.next_1d();
+            let u_lobe = sampler.next_f32();
             let u_dir = sampler.next_2d();
             let Some(bs) = bsdf.sample(wo_local, u_lobe, u_dir) else {
                 break;
@@ -186,7 +198,7 @@ impl<'a> PathTracer<'a> {
             prev_delta = bs.is_delta;
             if segment >= RR_START_DEPTH {
                 let q = (1.0 - beta.max_element()).max(0.05);
-                if sampler.next_1d() < q {
+                if sampler.next_f32() < q {
                     break;
                 }
                 beta /= 1.0 - q;
@@ -328,11 +340,12 @@ impl<'a> PathTracer<'a> {
         let pixel = y * cam.width + x;
         let mut stats = PixelStats::default();
         for s in 0..settings.spp {
-            let mut sampler = PixelSampler::new(settings.seed, pixel, s);
+            let mut sampler = RandomStream::pixel(settings.seed, pixel, s);
             let j = sampler.next_2d();
             let u_lens = sampler.next_2d();
-            let time_s = cam.sample_time(self.frame_time_s, self.shutter_s, y as f32, sampler.next_1d());
-            let (o, d) = cam.sample_ray_at(Vec2::new(x as f32 + j.x - 0.5, y as f32 + j.y - 0.5), u_lens, time_s);
+            let time_s = cam.sample_time(self.frame_time_s, self.shutter_s, y as f32, sampler.next_f32());
+            let at = Vec2::new(x as f32 + j.x - 0.5, y as f32 + j.y - 0.5);
+            let (o, d) = cam.sample_ray_at(at, u_lens, time_s, self.f_number);
             let mut li = self.li(o, d, time_s, &mut sampler);
             if !li.is_finite() {
                 li = Vec3::ZERO;

@@ -12,6 +12,7 @@
 //! point [`SurfaceInteraction::p`]; the offset point is only a ray origin.
 
 use crate::accel::Hit;
+pub use crate::math::ray_offset::{OFFSET_REL, offset_point, triangle_offset};
 use crate::math::{Vec2, Vec3};
 use crate::scene::Scene;
 
@@ -31,39 +32,6 @@ pub struct SurfaceInteraction {
     /// Distance, metres, by which ray origins are pushed off the surface along `ng`: a bound
     /// on the error of `p` and of the ray-triangle test near it (see [`OFFSET_REL`]).
     pub offset: f32,
-}
-
-/// Relative size of the ray-origin offset: the offset is this times the largest coordinate
-/// magnitude (metres) among the hit triangle's vertices and the hit point. The rounding
-/// errors it must cover are about 10 units in the last place of that magnitude (the
-/// barycentric interpolation of `p`, rounding the offset point, and the edge vectors and dot
-/// products of the ray-triangle test, whose plane distance is computed from the vertices):
-/// 10 * 2^-24 = 6e-7; 4e-6 leaves a margin of 7. The offset is 0.4 mm for a triangle
-/// 100 m from the world origin and 4 um for one within 1 m of it.
-pub const OFFSET_REL: f32 = 4e-6;
-
-/// The error bound [`OFFSET_REL`] `* max|coordinate|` of points on a triangle with vertices
-/// `a`, `b`, `c`, metres.
-#[inline(always)]
-pub fn triangle_offset(a: Vec3, b: Vec3, c: Vec3) -> f32 {
-    OFFSET_REL * a.abs().max(b.abs()).max(c.abs()).max_element()
-}
-
-/// `p` pushed by `offset` metres along `n` (unit) on the side of `w`, then rounded one float
-/// further away from the surface in every coordinate (as pbrt-v4 does), so that rounding the
-/// sum cannot pull the point back towards the surface.
-#[inline(always)]
-pub fn offset_point(p: Vec3, n: Vec3, offset: f32, w: Vec3) -> Vec3 {
-    let n = if w.dot(n) >= 0.0 { n } else { -n };
-    let mut o = p + n * offset;
-    for k in 0..3 {
-        if n[k] > 0.0 {
-            o[k] = o[k].next_up();
-        } else if n[k] < 0.0 {
-            o[k] = o[k].next_down();
-        }
-    }
-    o
 }
 
 impl SurfaceInteraction {

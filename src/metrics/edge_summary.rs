@@ -11,20 +11,9 @@
 //! curve. Pure data: no images or borders.
 
 use super::edges::EdgeImageEval;
-use super::pr::{PrCounts, PrScore, f_measure};
-
-/// One point of a precision/recall curve.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct OperatingPoint {
-    /// Threshold (a fraction of the map's maximum with `normalise_by_max`; 0.5 for binary maps).
-    pub threshold: f64,
-    /// Precision in `[0, 1]`.
-    pub precision: f64,
-    /// Recall in `[0, 1]`.
-    pub recall: f64,
-    /// F-measure in `[0, 1]`.
-    pub f: f64,
-}
+use super::error::MetricsError;
+pub use super::pr::{OperatingPoint, average_precision_bsds, max_f_interpolated};
+use super::pr::{PrCounts, PrScore, curve_of};
 
 /// Recall of one boundary cause over a dataset.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -62,7 +51,7 @@ pub struct EdgeBenchmark {
 /// Aggregates per-image evaluations into ODS, OIS, AP, the summed curve and cause recalls.
 /// All images must have the same number of thresholds and of causes (errors otherwise); the
 /// thresholds and cause names of the first image are reported. No images gives the default.
-pub fn aggregate_edges(images: &[EdgeImageEval]) -> Result<EdgeBenchmark, String> {
+pub fn edge_benchmark(images: &[EdgeImageEval]) -> Result<EdgeBenchmark, MetricsError> {
     let Some(first) = images.first() else {
         return Ok(EdgeBenchmark::default());
     };
@@ -78,7 +67,7 @@ pub fn aggregate_edges(images: &[EdgeImageEval]) -> Result<EdgeBenchmark, String
             || im.cause_truth_pixels.len() != n_cause
             || im.cause_matched.len() != n_thr
         {
-            return Err(format!("edge evaluation {k} has a different shape than the first"));
+            return Err(MetricsError::EdgeShape(k));
         }
         for t in 0..n_thr {
             counts[t].add(&im.counts[t]);
@@ -121,89 +110,6 @@ pub fn aggregate_edges(images: &[EdgeImageEval]) -> Result<EdgeBenchmark, String
     })
 }
 
-/// BSDS `maxF`: the best F on `curve`, checking its first point and 100 evenly spaced points
-/// (both ends included) on each segment between consecutive points, with threshold,
-/// precision and recall interpolated linearly. Returns the point, the segment's first index
-/// and the weight `d` of the segment's second point (value = `v[lo] (1 - d) + v[lo + 1] d`).
-pub fn max_f_interpolated(curve: &[OperatingPoint]) -> (OperatingPoint, usize, f64) {
-    let Some(first) = curve.first() else {
-        return (OperatingPoint::default(), 0, 0.0);
-    };
-    let mut best = OperatingPoint {
-        f: f_measure(first.precision, first.recall),
-        ..*first
-    };
-    let (mut lo, mut wd) = (0, 0.0);
-    for i in 1..curve.len() {
-        let (a, b) = (&curve[i - 1], &curve[i]);
-        for s in 0..100 {
-            let d = s as f64 / 99.0;
-            let r = b.recall * d + a.recall * (1.0 - d);
-            let p = b.precision * d + a.precision * (1.0 - d);
-            let f = f_measure(p, r);
-            if f > best.f {
-                best = OperatingPoint {
-                    threshold: b.threshold * d + a.threshold * (1.0 - d),
-                    precision: p,
-                    recall: r,
-                    f,
-                };
-                (lo, wd) = (i - 1, d);
-            }
-        }
-    }
-    (best, lo, wd)
-}
-
-/// BSDS500 average precision: precision interpolated linearly in recall at recall
-/// `0, 0.01, .., 1`, 0 outside the curve's recall range, summed and multiplied by 0.01. Points
-/// with equal recall are represented by the first one (MATLAB `unique`); fewer than two
-/// distinct recalls give 0. Non-finite points are skipped.
-pub fn average_precision_bsds(recall: &[f64], precision: &[f64]) -> f64 {
-    let mut pts: Vec<(f64, f64, usize)> = recall
-        .iter()
-        .zip(precision)
-        .enumerate()
-        .filter(|(_, (r, p))| r.is_finite() && p.is_finite())
-        .map(|(k, (&r, &p))| (r, p, k))
-        .collect();
-    pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
-    pts.dedup_by(|later, earlier| later.0 == earlier.0);
-    if pts.len() < 2 {
-        return 0.0;
-    }
-    let (r_min, r_max) = (pts[0].0, pts[pts.len() - 1].0);
-    let mut sum = 0.0;
-    for k in 0..=100 {
-        let r = k as f64 / 100.0;
-        if r < r_min || r > r_max {
-            continue;
-        }
-        let j = pts.partition_point(|p| p.0 <= r).clamp(1, pts.len() - 1);
-        let (a, b) = (pts[j - 1], pts[j]);
-        let w = (r - a.0) / (b.0 - a.0);
-        sum += a.1 + (b.1 - a.1) * w;
-    }
-    sum * 0.01
-}
-
-/// Curve points from counts.
-pub(crate) fn curve_of(thresholds: &[f64], counts: &[PrCounts]) -> Vec<OperatingPoint> {
-    thresholds
-        .iter()
-        .zip(counts)
-        .map(|(&threshold, c)| {
-            let s = c.score();
-            OperatingPoint {
-                threshold,
-                precision: s.precision,
-                recall: s.recall,
-                f: s.f,
-            }
-        })
-        .collect()
-}
-
 /// `v[lo] (1 - d) + v[lo + 1] d`, with `v[lo]` alone when `d == 0` or `lo + 1` is out of range.
 fn lerp_at(v: &[f64], lo: usize, d: f64) -> f64 {
     match (v.get(lo), v.get(lo + 1)) {
@@ -216,7 +122,7 @@ fn lerp_at(v: &[f64], lo: usize, d: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::metrics::edges::{CauseMask, EdgeBenchmarkOptions, evaluate_binary_edges, evaluate_soft_edges};
+    use crate::metrics::edges::{CauseMask, EdgeBenchmarkOptions, evaluate_binary_edges, soft_edge_eval};
 
     fn mask(w: usize, h: usize, px: &[(usize, usize)]) -> Vec<bool> {
         let mut m = vec![false; w * h];
@@ -264,8 +170,8 @@ mod tests {
         for k in 0..35 {
             mb[60 * w + 10 + k] = 0.5;
         }
-        let ea = evaluate_soft_edges(&ma, &truth, &causes, w, h, &opts).unwrap();
-        let eb = evaluate_soft_edges(&mb, &truth, &causes, w, h, &opts).unwrap();
+        let ea = soft_edge_eval(&ma, &truth, &causes, w, h, &opts).unwrap();
+        let eb = soft_edge_eval(&mb, &truth, &causes, w, h, &opts).unwrap();
         (vec![ea, eb], opts)
     }
 
@@ -302,7 +208,7 @@ mod tests {
         );
         // Per-image best discrete F: A at t1 (F 2/3), B at t2 (P 1, R 0.4, F 0.571 > 0.222).
         assert_eq!((ims[0].ois_index, ims[1].ois_index), (0, 1));
-        let b = aggregate_edges(&ims).unwrap();
+        let b = edge_benchmark(&ims).unwrap();
         // Summed curve: t1 P = 10/50 = 0.2, R = 1; t2 P = 1, R = 0.2.
         assert!((b.curve[0].precision - 0.2).abs() < 1e-12 && (b.curve[0].recall - 1.0).abs() < 1e-12);
         assert!((b.curve[1].precision - 1.0).abs() < 1e-12 && (b.curve[1].recall - 0.2).abs() < 1e-12);
@@ -351,17 +257,17 @@ mod tests {
                 truth: 26
             }
         );
-        let b = aggregate_edges(&[e]).unwrap();
+        let b = edge_benchmark(&[e]).unwrap();
         // One point: ODS = that point (P 1, R 0.5, F 2/3); AP of a single recall value is 0.
         assert!((b.ods.f - 2.0 / 3.0).abs() < 1e-12);
         assert_eq!(b.ap, 0.0);
         // Empty / mismatched inputs: errors or zero counts, never panics.
         assert!(evaluate_binary_edges(&pred, &truth[1..], &[], w, h, &opts).is_err());
         let zeros = vec![0.0f32; w * h];
-        let e0 = evaluate_soft_edges(&zeros, &truth, &[], w, h, &opts).unwrap();
+        let e0 = soft_edge_eval(&zeros, &truth, &[], w, h, &opts).unwrap();
         assert!(e0.counts.iter().all(|c| c.pred == 0 && c.matched_pred == 0));
-        let empty = evaluate_soft_edges(&[], &[], &[], 0, 0, &opts).unwrap();
+        let empty = soft_edge_eval(&[], &[], &[], 0, 0, &opts).unwrap();
         assert!(empty.counts.iter().all(|c| *c == PrCounts::default()));
-        assert_eq!(aggregate_edges(&[]).unwrap(), EdgeBenchmark::default());
+        assert_eq!(edge_benchmark(&[]).unwrap(), EdgeBenchmark::default());
     }
 }

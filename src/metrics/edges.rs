@@ -19,16 +19,17 @@
 //! by the same (idempotent) thinning, a prediction equal to the truth scores F = 1, and every
 //! removed truth pixel is an 8-neighbour of a kept one.
 //!
-//! **Thresholds.** [`evaluate_soft_edges`] uses `k / (n + 1)` of the map's scale (BSDS);
-//! [`evaluate_soft_edges_at`] takes the thresholds, e.g. the levels of a quantised map from
+//! **Thresholds.** [`soft_edge_eval`] uses `k / (n + 1)` of the map's scale (BSDS);
+//! [`soft_edge_eval_at`] takes the thresholds, e.g. the levels of a quantised map from
 //! [`level_thresholds`], so that a map with few or small levels (0/1 in an 8-bit PNG, a 16-bit
 //! map below 1 % of full scale) is swept over its own operating points instead of scoring 0.
 //!
 //! Dataset scores (ODS, OIS, AP, per-cause recall) are in [`super::edge_summary`].
 
-use super::edge_summary::{OperatingPoint, curve_of, max_f_interpolated};
+use super::error::MetricsError;
 use super::matching::{UNMATCHED, match_candidates};
 use super::pr::PrCounts;
+use super::pr::{OperatingPoint, curve_of, max_f_interpolated};
 use super::thin::thin_mask;
 use rayon::prelude::*;
 
@@ -157,14 +158,14 @@ pub fn correspond_pixels(
 /// `options.thresholds` thresholds. A pixel is predicted at threshold `t` when
 /// `value >= t * max` (`normalise_by_max`) or `value >= t`, and `value > 0`. Thresholds run in
 /// parallel. Errors when a map's length is not `width * height`.
-pub fn evaluate_soft_edges(
+pub fn soft_edge_eval(
     map: &[f32],
     truth: &[bool],
     causes: &[CauseMask<'_>],
     width: usize,
     height: usize,
     options: &EdgeBenchmarkOptions,
-) -> Result<EdgeImageEval, String> {
+) -> Result<EdgeImageEval, MetricsError> {
     let n = check_sizes(map.len(), truth, causes, width, height)?;
     let n_thr = options.thresholds.max(1);
     let thresholds: Vec<f64> = (1..=n_thr).map(|k| k as f64 / (n_thr + 1) as f64).collect();
@@ -180,11 +181,11 @@ pub fn evaluate_soft_edges(
     })
 }
 
-/// Like [`evaluate_soft_edges`] at the given absolute `thresholds` (increasing, in the map's
+/// Like [`soft_edge_eval`] at the given absolute `thresholds` (increasing, in the map's
 /// units; `options.thresholds` and `normalise_by_max` are not used): a pixel is predicted at
 /// `t` when `value >= t` and `value > 0`. Errors when a map's length is not `width * height`
 /// or `thresholds` is empty, not finite or not increasing.
-pub fn evaluate_soft_edges_at(
+pub fn soft_edge_eval_at(
     map: &[f32],
     truth: &[bool],
     causes: &[CauseMask<'_>],
@@ -192,11 +193,11 @@ pub fn evaluate_soft_edges_at(
     height: usize,
     options: &EdgeBenchmarkOptions,
     thresholds: &[f64],
-) -> Result<EdgeImageEval, String> {
+) -> Result<EdgeImageEval, MetricsError> {
     let n = check_sizes(map.len(), truth, causes, width, height)?;
     if thresholds.is_empty() || !thresholds.iter().all(|t| t.is_finite()) || thresholds.windows(2).any(|w| w[0] >= w[1])
     {
-        return Err(format!("thresholds must be finite and increasing, got {thresholds:?}"));
+        return Err(MetricsError::Thresholds(thresholds.to_vec()));
     }
     evaluate_with(n, truth, causes, width, height, options, thresholds, |t, i| {
         let v = map[i];
@@ -235,7 +236,7 @@ pub fn evaluate_binary_edges(
     width: usize,
     height: usize,
     options: &EdgeBenchmarkOptions,
-) -> Result<EdgeImageEval, String> {
+) -> Result<EdgeImageEval, MetricsError> {
     let n = check_sizes(map.len(), truth, causes, width, height)?;
     evaluate_with(n, truth, causes, width, height, options, &[0.5], |_, i| map[i])
 }
@@ -246,23 +247,26 @@ fn check_sizes(
     causes: &[CauseMask<'_>],
     width: usize,
     height: usize,
-) -> Result<usize, String> {
+) -> Result<usize, MetricsError> {
     let n = width
         .checked_mul(height)
         .filter(|&n| n < u32::MAX as usize)
-        .ok_or_else(|| format!("image size {width}x{height} is too large"))?;
+        .ok_or(MetricsError::ImageTooLarge { width, height })?;
     if map_len != n || truth.len() != n {
-        return Err(format!(
-            "edge map has {map_len} and truth {} pixels, expected {width}x{height} = {n}",
-            truth.len()
-        ));
+        return Err(MetricsError::MapSize {
+            map: map_len,
+            truth: truth.len(),
+            width,
+            height,
+            expected: n,
+        });
     }
     if let Some(c) = causes.iter().find(|c| c.mask.len() != n) {
-        return Err(format!(
-            "cause mask '{}' has {} pixels, expected {n}",
-            c.name,
-            c.mask.len()
-        ));
+        return Err(MetricsError::CauseMaskSize {
+            name: c.name.to_string(),
+            len: c.mask.len(),
+            expected: n,
+        });
     }
     Ok(n)
 }
@@ -278,10 +282,10 @@ fn evaluate_with(
     options: &EdgeBenchmarkOptions,
     thresholds: &[f64],
     predicted: impl Fn(f64, usize) -> bool + Sync,
-) -> Result<EdgeImageEval, String> {
+) -> Result<EdgeImageEval, MetricsError> {
     let radius = max_dist_px(width, height, options.max_dist_frac);
     if !(radius >= 0.0 && radius.is_finite()) {
-        return Err(format!("matching radius {radius} px is not valid"));
+        return Err(MetricsError::Radius(radius));
     }
     let thinned_truth;
     let truth = if options.thin {

@@ -117,7 +117,7 @@ fn the_truth_as_a_prediction_scores_one() {
     assert_eq!((c.matched_pred, c.matched_truth), (c.pred, c.truth), "{c:?}");
     assert_eq!(c.truth, truth.len() - truth.iter().filter(|t| !**t).count() - removed);
     let soft: Vec<f32> = truth.iter().map(|&t| if t { 0.7 } else { 0.0 }).collect();
-    let e = evaluate_soft_edges(&soft, &truth, &[], w, h, &opts).unwrap();
+    let e = soft_edge_eval(&soft, &truth, &[], w, h, &opts).unwrap();
     assert!(
         e.counts
             .iter()
@@ -139,11 +139,11 @@ fn quantised_maps_are_swept_over_their_levels() {
         normalise_by_max: false,
         ..Default::default()
     };
-    let fixed = evaluate_soft_edges(&binary, &truth, &[], w, h, &opts).unwrap();
+    let fixed = soft_edge_eval(&binary, &truth, &[], w, h, &opts).unwrap();
     assert!(fixed.counts.iter().all(|c| c.pred == 0), "k/100 thresholds see nothing");
     let t = level_thresholds(&binary, 99);
     assert_eq!(t, vec![(1.0f32 / 255.0) as f64]);
-    let e = evaluate_soft_edges_at(&binary, &truth, &[], w, h, &opts, &t).unwrap();
+    let e = soft_edge_eval_at(&binary, &truth, &[], w, h, &opts, &t).unwrap();
     assert_eq!(e.best.f, 1.0);
     // A 16-bit map with 600 levels, all below 655 / 65535: 99 thresholds of its maximum.
     let levels: Vec<f32> = (1..=600).map(|v| v as f32 / 65535.0).collect();
@@ -153,7 +153,28 @@ fn quantised_maps_are_swept_over_their_levels() {
     // A few distinct levels: exactly those, increasing; nothing positive: empty.
     assert_eq!(level_thresholds(&[0.5, 0.25, 0.5, 0.0, f32::NAN], 99), vec![0.25, 0.5]);
     assert!(level_thresholds(&[0.0, -1.0], 99).is_empty());
-    assert!(evaluate_soft_edges_at(&binary, &truth, &[], w, h, &opts, &[0.5, 0.25]).is_err());
+    assert_eq!(
+        soft_edge_eval_at(&binary, &truth, &[], w, h, &opts, &[0.5, 0.25]).unwrap_err(),
+        MetricsError::Thresholds(vec![0.5, 0.25])
+    );
+    // The messages the eval reports.
+    assert_eq!(
+        soft_edge_eval_at(&binary, &truth, &[], w, h, &opts, &[0.5, 0.25])
+            .unwrap_err()
+            .to_string(),
+        "thresholds must be finite and increasing, got [0.5, 0.25]"
+    );
+    assert_eq!(
+        soft_edge_eval(&binary, &truth[1..], &[], w, h, &opts)
+            .unwrap_err()
+            .to_string(),
+        format!(
+            "edge map has {} and truth {} pixels, expected {w}x{h} = {}",
+            w * h,
+            w * h - 1,
+            w * h
+        )
+    );
 }
 
 #[test]
@@ -176,8 +197,8 @@ fn thinning_makes_a_thick_soft_ridge_precise() {
         max_dist_frac: 2.0 / (w as f64 * 2f64.sqrt()),
         ..Default::default()
     };
-    let thin = evaluate_soft_edges(&map, &truth, &[], w, h, &base).unwrap();
-    let thick = evaluate_soft_edges(&map, &truth, &[], w, h, &EdgeBenchmarkOptions { thin: false, ..base }).unwrap();
+    let thin = soft_edge_eval(&map, &truth, &[], w, h, &base).unwrap();
+    let thick = soft_edge_eval(&map, &truth, &[], w, h, &EdgeBenchmarkOptions { thin: false, ..base }).unwrap();
     let k = 9; // threshold 0.10
     assert!((thin.thresholds[k] - 0.10).abs() < 1e-12);
     assert_eq!(thick.counts[k].pred, 7 * 40);

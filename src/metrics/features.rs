@@ -3,12 +3,14 @@
 //! affine region detectors", IJCV 2005, in the point form with a pixel tolerance used by
 //! HPatches, Balntas et al., CVPR 2017, and SuperPoint, DeTone et al., CVPRW 2018).
 //!
-//! Points are `(x, y)` in pixels, pixel centres at integers, top-left pixel `(0, 0)`, y down.
+//! Points are [`Vec2`]s in pixels, pixel centres at integers, top-left pixel `(0, 0)`, y down.
 //! Matching is one-to-one within a radius, maximum cardinality with nearest pairs preferred
 //! ([`super::matching::match_points_within`]: greedy by increasing distance, then augmented),
 //! so counts are optimal and localisation errors come from near pairs. An image is the
 //! rectangle `[-0.5, W - 0.5] x [-0.5, H - 0.5]` (the outer border of its pixels, as camsim's
 //! truth uses); there is no other border handling.
+
+use glam::Vec2;
 
 use super::matching::match_points_within;
 use super::pr::PrCounts;
@@ -94,12 +96,7 @@ impl PointDetectionScore {
 /// module docs), precision, recall, F, mean and RMS localisation error of matched pairs and
 /// their error histogram over `histogram_edges_px`. Non-finite points never match (they still
 /// count); a negative or non-finite radius matches nothing.
-pub fn score_points(
-    pred: &[(f32, f32)],
-    truth: &[(f32, f32)],
-    radius_px: f64,
-    histogram_edges_px: &[f64],
-) -> PointDetectionScore {
+pub fn score_points(pred: &[Vec2], truth: &[Vec2], radius_px: f64, histogram_edges_px: &[f64]) -> PointDetectionScore {
     let (m, pairs) = match_points_within(pred, truth, radius_px);
     let edges_ok = histogram_edges_px.len() >= 2 && histogram_edges_px.windows(2).all(|w| w[0] < w[1]);
     let mut s = PointDetectionScore {
@@ -127,11 +124,7 @@ pub fn score_points(
 }
 
 /// [`score_points`] at each of `options.radii_px`.
-pub fn evaluate_points(
-    pred: &[(f32, f32)],
-    truth: &[(f32, f32)],
-    options: &PointMatchOptions,
-) -> Vec<PointDetectionScore> {
+pub fn evaluate_points(pred: &[Vec2], truth: &[Vec2], options: &PointMatchOptions) -> Vec<PointDetectionScore> {
     options
         .radii_px
         .iter()
@@ -181,19 +174,19 @@ pub struct Repeatability {
 /// are matched one-to-one with kept B points within `eps_px` (distance measured in B only);
 /// repeatability = matches / `min(kept A, kept B)`.
 pub fn repeatability(
-    a: &[(f32, f32)],
-    b: &[(f32, f32)],
+    a: &[Vec2],
+    b: &[Vec2],
     size_a: (usize, usize),
     size_b: (usize, usize),
-    a_to_b: impl Fn((f32, f32)) -> Option<(f32, f32)>,
-    b_to_a: impl Fn((f32, f32)) -> Option<(f32, f32)>,
+    a_to_b: impl Fn(Vec2) -> Option<Vec2>,
+    b_to_a: impl Fn(Vec2) -> Option<Vec2>,
     options: &RepeatabilityOptions,
 ) -> Repeatability {
-    let mapped_a: Vec<(f32, f32)> = a
+    let mapped_a: Vec<Vec2> = a
         .iter()
         .filter_map(|&p| a_to_b(p).filter(|&q| inside(q, size_b)))
         .collect();
-    let visible_b: Vec<(f32, f32)> = b
+    let visible_b: Vec<Vec2> = b
         .iter()
         .copied()
         .filter(|&p| b_to_a(p).is_some_and(|q| inside(q, size_a)))
@@ -209,8 +202,8 @@ pub fn repeatability(
 }
 
 /// Whether `p` is finite and inside `[-0.5, W - 0.5] x [-0.5, H - 0.5]`.
-pub fn inside(p: (f32, f32), size: (usize, usize)) -> bool {
-    let (x, y) = (p.0 as f64, p.1 as f64);
+pub fn inside(p: Vec2, size: (usize, usize)) -> bool {
+    let (x, y) = (p.x as f64, p.y as f64);
     x >= -0.5 && y >= -0.5 && x <= size.0 as f64 - 0.5 && y <= size.1 as f64 - 0.5
 }
 
@@ -220,10 +213,10 @@ mod tests {
 
     #[test]
     fn detection_counts_errors_and_histogram() {
-        let truth = [(10.0, 10.0), (20.0, 20.0), (30.0, 30.0), (40.0, 40.0)];
+        let truth = [(10.0, 10.0), (20.0, 20.0), (30.0, 30.0), (40.0, 40.0)].map(Vec2::from);
         // Errors 0.5 (3-4-5 scaled: (0.3, 0.4)), 1.0, 2.0, and one far false positive; the
         // truth at (40, 40) is missed. Two predictions near (10, 10) count once.
-        let pred = [(10.3, 10.4), (10.9, 10.0), (21.0, 20.0), (30.0, 32.0), (60.0, 60.0)];
+        let pred = [(10.3, 10.4), (10.9, 10.0), (21.0, 20.0), (30.0, 32.0), (60.0, 60.0)].map(Vec2::from);
         let edges = [0.0, 0.75, 1.5, 3.0];
         let s = score_points(&pred, &truth, 1.5, &edges);
         // At 1.5 px: (10,10) takes the 0.5 px one, (20,20) the 1.0 px one; (30,32) is 2 px.
@@ -264,15 +257,15 @@ mod tests {
         // (15, 8), no B point within 3 px (B's (15, 2) is 6 px away). B points: (7.5, 2) ->
         // (2.5, 2) in A, kept; (15, 2) -> (10, 2), kept; (1, 1) -> (-4, 1) outside A: dropped.
         // Kept A = 2, kept B = 2, correspondences 1: repeatability 1/2.
-        let a = [(2.0, 2.0), (18.0, 5.0), (10.0, 8.0)];
-        let b = [(7.5, 2.0), (15.0, 2.0), (1.0, 1.0)];
+        let a = [(2.0, 2.0), (18.0, 5.0), (10.0, 8.0)].map(Vec2::from);
+        let b = [(7.5, 2.0), (15.0, 2.0), (1.0, 1.0)].map(Vec2::from);
         let r = repeatability(
             &a,
             &b,
             (20, 10),
             (20, 10),
-            |p| Some((p.0 + 5.0, p.1)),
-            |p| Some((p.0 - 5.0, p.1)),
+            |p| Some(p + Vec2::new(5.0, 0.0)),
+            |p| Some(p - Vec2::new(5.0, 0.0)),
             &RepeatabilityOptions::default(),
         );
         assert_eq!(

@@ -6,42 +6,39 @@
 //! over random seeds.
 //!
 //! Pixel frame: pixel centres at integers, top-left pixel `(0, 0)`, x right, y down. A
-//! homography is a row-major 3x3 `[[f64; 3]; 3]` mapping image A's homogeneous pixel
-//! `(x, y, 1)^T` to image B's (`q = H p`, then divide by `q.z`), as camsim's
-//! `truth::homography::apply`. No image borders are involved except the default corners.
+//! homography is a [`crate::geometry::Homography`] mapping image A's pixels to image B's
+//! (`q = H p`, then divide by `q.z`, [`Homography::apply`]). No image borders are involved
+//! except the default corners.
 
+use glam::{DVec2, Vec2};
+
+use super::error::MetricsError;
 use super::pr::PrCounts;
-
-/// Row-major 3x3 homography mapping A pixels to B pixels: `q = H (x, y, 1)^T`.
-pub type Homography = [[f64; 3]; 3];
-
-/// Maps `p` by `h` with the homogeneous division; `None` when the third coordinate is 0 or the
-/// result is not finite (the point goes to infinity).
-pub fn apply_homography(h: &Homography, p: (f64, f64)) -> Option<(f64, f64)> {
-    let q = |r: usize| h[r][0] * p.0 + h[r][1] * p.1 + h[r][2];
-    let w = q(2);
-    let out = (q(0) / w, q(1) / w);
-    (w != 0.0 && out.0.is_finite() && out.1.is_finite()).then_some(out)
-}
+use crate::geometry::Homography;
 
 /// The four image corners `(0, 0), (W - 1, 0), (W - 1, H - 1), (0, H - 1)` in pixels (the
 /// centres of the corner pixels, as SuperPoint's evaluation uses).
-pub fn image_corners(width: usize, height: usize) -> [(f64, f64); 4] {
+pub fn image_corner_points(width: usize, height: usize) -> [DVec2; 4] {
     let (x1, y1) = (width.saturating_sub(1) as f64, height.saturating_sub(1) as f64);
-    [(0.0, 0.0), (x1, 0.0), (x1, y1), (0.0, y1)]
+    [
+        DVec2::new(0.0, 0.0),
+        DVec2::new(x1, 0.0),
+        DVec2::new(x1, y1),
+        DVec2::new(0.0, y1),
+    ]
 }
 
 /// Mean over `corners` of the distance between the corner mapped by `estimated` and by
 /// `truth`, pixels. `None` when there are no corners or either homography sends a corner to
 /// infinity (a failed estimate).
-pub fn corner_error_px(estimated: &Homography, truth: &Homography, corners: &[(f64, f64)]) -> Option<f64> {
+pub fn corner_error(estimated: &Homography, truth: &Homography, corners: &[DVec2]) -> Option<f64> {
     if corners.is_empty() {
         return None;
     }
     let mut sum = 0.0;
     for &c in corners {
-        let (e, t) = (apply_homography(estimated, c)?, apply_homography(truth, c)?);
-        sum += (e.0 - t.0).hypot(e.1 - t.1);
+        let (e, t) = (estimated.apply(c)?, truth.apply(c)?);
+        sum += (e.x - t.x).hypot(e.y - t.y);
     }
     let mean = sum / corners.len() as f64;
     mean.is_finite().then_some(mean)
@@ -81,7 +78,7 @@ pub struct HomographyAccuracy {
     pub median_error_px: f64,
 }
 
-/// Summarises per-pair corner errors ([`corner_error_px`]; `None` = failure).
+/// Summarises per-pair corner errors ([`corner_error`]; `None` = failure).
 pub fn homography_accuracy(errors_px: &[Option<f64>], options: &HomographyAccuracyOptions) -> HomographyAccuracy {
     let ok = finite_sorted(errors_px);
     let n = errors_px.len();
@@ -141,20 +138,19 @@ pub struct MatchScore {
 /// (so duplicating correct matches cannot raise precision); `duplicates` says how many were
 /// left out.
 pub fn match_precision_recall(
-    keypoints_a: &[(f32, f32)],
-    keypoints_b: &[(f32, f32)],
+    keypoints_a: &[Vec2],
+    keypoints_b: &[Vec2],
     matches: &[(usize, usize)],
-    a_to_b: impl Fn((f32, f32)) -> Option<(f32, f32)>,
+    a_to_b: impl Fn(Vec2) -> Option<Vec2>,
     options: &MatchEvalOptions,
 ) -> MatchScore {
     let eps = options.eps_px;
-    let mapped: Vec<Option<(f32, f32)>> = keypoints_a
+    let mapped: Vec<Option<Vec2>> = keypoints_a
         .iter()
-        .map(|&p| a_to_b(p).filter(|q| q.0.is_finite() && q.1.is_finite()))
+        .map(|&p| a_to_b(p).filter(|q| q.is_finite()))
         .collect();
-    let close = |q: (f32, f32), b: (f32, f32)| {
-        ((q.0 as f64 - b.0 as f64).powi(2) + (q.1 as f64 - b.1 as f64).powi(2)).sqrt() <= eps
-    };
+    let close =
+        |q: Vec2, b: Vec2| ((q.x as f64 - b.x as f64).powi(2) + (q.y as f64 - b.y as f64).powi(2)).sqrt() <= eps;
     let mut distinct: Vec<(usize, usize)> = matches.to_vec();
     distinct.sort_unstable();
     distinct.dedup();
@@ -168,7 +164,7 @@ pub fn match_precision_recall(
             hit[ia] = true;
         }
     }
-    let valid: Vec<(f32, f32)> = mapped.iter().map(|m| m.unwrap_or((f32::NAN, f32::NAN))).collect();
+    let valid: Vec<Vec2> = mapped.iter().map(|m| m.unwrap_or(Vec2::NAN)).collect();
     let mut has = vec![false; keypoints_a.len()];
     for (i, _, _) in super::matching::point_candidates(&valid, keypoints_b, eps) {
         has[i as usize] = true;
@@ -186,16 +182,15 @@ pub fn match_precision_recall(
     }
 }
 
-/// Precision/recall of an estimated inlier mask against the true one: matched = both true;
-/// precision = matched / estimated inliers, recall = matched / true inliers. Errors when the
-/// masks differ in length.
-pub fn inlier_precision_recall(estimated: &[bool], truth: &[bool]) -> Result<PrCounts, String> {
+/// Precision/recall counts of an estimated inlier mask against the true one: matched = both
+/// true; precision = matched / estimated inliers, recall = matched / true inliers. Errors when
+/// the masks differ in length.
+pub fn inlier_counts(estimated: &[bool], truth: &[bool]) -> Result<PrCounts, MetricsError> {
     if estimated.len() != truth.len() {
-        return Err(format!(
-            "inlier masks differ in length: {} estimated, {} true",
-            estimated.len(),
-            truth.len()
-        ));
+        return Err(MetricsError::MaskLength {
+            estimated: estimated.len(),
+            truth: truth.len(),
+        });
     }
     let both = estimated.iter().zip(truth).filter(|(e, t)| **e && **t).count();
     Ok(PrCounts {
@@ -269,24 +264,24 @@ fn median(v: &[f64]) -> f64 {
 mod tests {
     use super::*;
 
-    const I: Homography = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    const I: Homography = Homography::IDENTITY;
 
     #[test]
     fn translated_homography_corner_error_is_the_translation() {
         // H = translation by (3, 4): every corner moves 5 px, so the mean is 5 (exact in f64
         // up to rounding: 1e-12).
-        let t = [[1.0, 0.0, 3.0], [0.0, 1.0, 4.0], [0.0, 0.0, 1.0]];
-        let c = image_corners(640, 480);
-        assert_eq!(c[2], (639.0, 479.0));
-        assert!((corner_error_px(&t, &I, &c).unwrap() - 5.0).abs() < 1e-12);
+        let t = Homography([[1.0, 0.0, 3.0], [0.0, 1.0, 4.0], [0.0, 0.0, 1.0]]);
+        let c = image_corner_points(640, 480);
+        assert_eq!(c[2], DVec2::new(639.0, 479.0));
+        assert!((corner_error(&t, &I, &c).unwrap() - 5.0).abs() < 1e-12);
         // Scaling H by any factor changes nothing (homogeneous).
-        let t2 = t.map(|r| r.map(|v| v * -2.0));
-        assert!((corner_error_px(&t2, &I, &c).unwrap() - 5.0).abs() < 1e-12);
+        let t2 = Homography(t.0.map(|r| r.map(|v| v * -2.0)));
+        assert!((corner_error(&t2, &I, &c).unwrap() - 5.0).abs() < 1e-12);
         // A homography that sends corner (0, 0) to infinity (third row (1, 0, 0) there: w = 0)
         // is a failure; so is a non-finite one.
-        let bad = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]];
-        assert_eq!(corner_error_px(&bad, &I, &c), None);
-        assert_eq!(corner_error_px(&[[f64::NAN; 3]; 3], &I, &c), None);
+        let bad = Homography([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]);
+        assert_eq!(corner_error(&bad, &I, &c), None);
+        assert_eq!(corner_error(&Homography([[f64::NAN; 3]; 3]), &I, &c), None);
         // Accuracy: errors 0.5, 2, 5, 7 and a failure: <= 1: 1/5, <= 3: 2/5, <= 5: 3/5.
         let errs = [Some(0.5), Some(2.0), Some(5.0), Some(7.0), None];
         let a = homography_accuracy(&errs, &HomographyAccuracyOptions::default());
@@ -301,9 +296,9 @@ mod tests {
         // B = A shifted by (+10, 0). A keypoints 0..3; B keypoints: the true images of A0, A1
         // (A1's off by 2 px, within eps 3), and a stray point. A2's image has no B keypoint
         // within 3 px (nearest is 4 px away), A3 is not visible: possible = {A0, A1}.
-        let ka = [(0.0, 0.0), (20.0, 0.0), (40.0, 0.0), (60.0, 0.0)];
-        let kb = [(10.0, 0.0), (30.0, 2.0), (54.0, 0.0)];
-        let map = |p: (f32, f32)| (p.0 < 50.0).then_some((p.0 + 10.0, p.1));
+        let ka = [(0.0, 0.0), (20.0, 0.0), (40.0, 0.0), (60.0, 0.0)].map(Vec2::from);
+        let kb = [(10.0, 0.0), (30.0, 2.0), (54.0, 0.0)].map(Vec2::from);
+        let map = |p: Vec2| (p.x < 50.0).then_some(p + Vec2::new(10.0, 0.0));
         // Matches: A0-B0 correct, A1-B1 correct, A2-B2 wrong (4 px), A0-B1 wrong, A3-B2 (no
         // mapping) wrong, A9 out of range wrong: precision 2/6, recall 2/2.
         let m = [(0, 0), (1, 1), (2, 2), (0, 1), (3, 2), (9, 0)];
@@ -316,9 +311,9 @@ mod tests {
     fn duplicated_correct_matches_do_not_raise_precision() {
         // The case: 1 correct and 1 wrong match (P = 0.50); the correct row repeated 8
         // more times gave P = 9/10 = 0.90. Repeated pairs count once: P stays 1/2, R 1/1.
-        let ka = [(0.0, 0.0), (20.0, 0.0)];
-        let kb = [(10.0, 0.0), (60.0, 0.0)];
-        let map = |p: (f32, f32)| Some((p.0 + 10.0, p.1));
+        let ka = [(0.0, 0.0), (20.0, 0.0)].map(Vec2::from);
+        let kb = [(10.0, 0.0), (60.0, 0.0)].map(Vec2::from);
+        let map = |p: Vec2| Some(p + Vec2::new(10.0, 0.0));
         let mut m = vec![(0, 0), (1, 1)];
         let once = match_precision_recall(&ka, &kb, &m, map, &MatchEvalOptions::default());
         m.extend(std::iter::repeat_n((0, 0), 8));
@@ -332,7 +327,7 @@ mod tests {
     fn inliers_and_seeds() {
         let est = [true, true, false, true, false];
         let tru = [true, false, false, true, true];
-        let c = inlier_precision_recall(&est, &tru).unwrap();
+        let c = inlier_counts(&est, &tru).unwrap();
         // Both true at 0 and 3: P = 2/3, R = 2/3.
         assert_eq!(
             c,
@@ -343,7 +338,15 @@ mod tests {
                 truth: 3
             }
         );
-        assert!(inlier_precision_recall(&est, &tru[1..]).is_err());
+        assert_eq!(
+            inlier_counts(&est, &tru[1..]),
+            Err(MetricsError::MaskLength { estimated: 5, truth: 4 })
+        );
+        // The message the eval reports.
+        assert_eq!(
+            inlier_counts(&est, &tru[1..]).unwrap_err().to_string(),
+            "inlier masks differ in length: 5 estimated, 4 true"
+        );
         let s = seed_summary(&[Some(0.1), Some(0.3), None, Some(2.0), Some(f64::NAN)], 0.5);
         assert_eq!((s.runs, s.successes, s.failures), (5, 2, 2));
         assert!((s.success_rate - 0.4).abs() < 1e-12);

@@ -14,9 +14,44 @@
 //! then augmented to maximum cardinality ([`super::matching::match_candidates`]). No image
 //! borders are involved.
 
+use glam::DVec2;
+
 use super::matching::{UNMATCHED, match_candidates};
 use super::pr::PrCounts;
 use std::f64::consts::PI;
+
+/// A line segment between two endpoints, pixels (camsim's pixel frame).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Segment {
+    /// First endpoint, px.
+    pub a: DVec2,
+    /// Second endpoint, px.
+    pub b: DVec2,
+}
+
+impl Segment {
+    /// The segment from `a` to `b`.
+    pub fn new(a: DVec2, b: DVec2) -> Self {
+        Self { a, b }
+    }
+
+    /// Its length `hypot(b - a)`, px.
+    pub fn length_px(&self) -> f64 {
+        (self.b.x - self.a.x).hypot(self.b.y - self.a.y)
+    }
+
+    /// Its endpoints as `[x1, y1, x2, y2]`, px.
+    pub fn to_array(&self) -> [f64; 4] {
+        [self.a.x, self.a.y, self.b.x, self.b.y]
+    }
+}
+
+impl From<[f64; 4]> for Segment {
+    /// The segment `[x1, y1, x2, y2]`, px.
+    fn from([x1, y1, x2, y2]: [f64; 4]) -> Self {
+        Self::new(DVec2::new(x1, y1), DVec2::new(x2, y2))
+    }
+}
 
 /// An infinite line `x cos(theta_rad) + y sin(theta_rad) = rho_px`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -55,10 +90,10 @@ pub fn normalise_polar(rho_px: f64, theta_rad: f64) -> (f64, f64) {
     (r, t)
 }
 
-/// The supporting line of segment `[x1, y1, x2, y2]` (pixels), normalised. `None` for a
-/// zero-length or non-finite segment.
-pub fn segment_to_polar(segment: [f64; 4]) -> Option<PolarLine> {
-    let [x1, y1, x2, y2] = segment;
+/// The supporting line of a segment (pixels), normalised. `None` for a zero-length or
+/// non-finite segment.
+pub fn segment_to_polar(segment: Segment) -> Option<PolarLine> {
+    let [x1, y1, x2, y2] = segment.to_array();
     let (dx, dy) = (x2 - x1, y2 - y1);
     let len = dx.hypot(dy);
     if !(len > 0.0 && len.is_finite() && x1.is_finite() && y1.is_finite()) {
@@ -165,7 +200,7 @@ pub struct LineScore {
 /// what merging every close pair transitively did. Zero-length or non-finite segments are
 /// dropped. Groups are ordered by their smallest segment index, their segments ascending.
 /// `O(n x groups x group size)`.
-pub fn merge_truth_segments(segments: &[[f64; 4]], options: &LineMatchOptions) -> Vec<TruthLine> {
+pub fn merge_truth_segments(segments: &[Segment], options: &LineMatchOptions) -> Vec<TruthLine> {
     let lines: Vec<Option<PolarLine>> = segments.iter().map(|&s| segment_to_polar(s)).collect();
     let tol_t = options.merge_dtheta_deg.to_radians();
     let tol_r = options.merge_drho_px;
@@ -179,10 +214,7 @@ pub fn merge_truth_segments(segments: &[[f64; 4]], options: &LineMatchOptions) -
         let nr = if tol_r > 0.0 { dr / tol_r } else { 0.0 };
         nt.hypot(nr)
     };
-    let length = |i: usize| {
-        let [x1, y1, x2, y2] = segments[i];
-        (x2 - x1).hypot(y2 - y1)
-    };
+    let length = |i: usize| segments[i].length_px();
     let mut order: Vec<usize> = (0..segments.len()).filter(|&i| lines[i].is_some()).collect();
     order.sort_by(|&a, &b| length(b).total_cmp(&length(a)).then(a.cmp(&b)));
     let mut groups: Vec<TruthLine> = Vec::new();
@@ -218,10 +250,10 @@ pub fn merge_truth_segments(segments: &[[f64; 4]], options: &LineMatchOptions) -
 }
 
 /// Total-least-squares line of the union of segments `idx` (mass = length, uniform along each).
-fn fit_segments(segments: &[[f64; 4]], idx: Vec<usize>) -> TruthLine {
+fn fit_segments(segments: &[Segment], idx: Vec<usize>) -> TruthLine {
     let (mut m, mut cx, mut cy) = (0.0, 0.0, 0.0);
     for &i in &idx {
-        let [x1, y1, x2, y2] = segments[i];
+        let [x1, y1, x2, y2] = segments[i].to_array();
         let l = (x2 - x1).hypot(y2 - y1);
         m += l;
         cx += l * 0.5 * (x1 + x2);
@@ -230,7 +262,7 @@ fn fit_segments(segments: &[[f64; 4]], idx: Vec<usize>) -> TruthLine {
     (cx, cy) = (cx / m, cy / m);
     let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
     for &i in &idx {
-        let [x1, y1, x2, y2] = segments[i];
+        let [x1, y1, x2, y2] = segments[i].to_array();
         let (dx, dy) = (x2 - x1, y2 - y1);
         let l = dx.hypot(dy);
         let (mx, my) = (0.5 * (x1 + x2) - cx, 0.5 * (y1 + y2) - cy);
@@ -256,7 +288,7 @@ fn fit_segments(segments: &[[f64; 4]], idx: Vec<usize>) -> TruthLine {
 /// ([`merge_truth_segments`]), matches detections to truth lines one-to-one within the
 /// tolerances (see the module docs) and reports precision, recall, F and the mean angle and
 /// rho errors of the matches. Non-finite detections never match (they still count).
-pub fn evaluate_lines(detections: &[PolarLine], truth_segments: &[[f64; 4]], options: &LineMatchOptions) -> LineScore {
+pub fn evaluate_lines(detections: &[PolarLine], truth_segments: &[Segment], options: &LineMatchOptions) -> LineScore {
     let truth_lines = merge_truth_segments(truth_segments, options);
     let (tol_t, tol_r) = (options.max_dtheta_deg.to_radians(), options.max_drho_px);
     let mut cands: Vec<(u32, u32, f64)> = Vec::new();
@@ -308,18 +340,26 @@ mod tests {
     use super::*;
 
     #[test]
+    fn segments_hold_two_endpoints() {
+        let s = Segment::from([1.0, 2.0, 4.0, 6.0]);
+        assert_eq!((s.a, s.b), (DVec2::new(1.0, 2.0), DVec2::new(4.0, 6.0)));
+        assert_eq!(s.to_array(), [1.0, 2.0, 4.0, 6.0]);
+        assert_eq!(s.length_px(), 5.0);
+    }
+
+    #[test]
     fn segment_conversion_and_normalisation() {
         // Horizontal y = 5 in either direction: theta = 90 deg, rho = 5 (f64 trig: 1e-12).
-        for s in [[0.0, 5.0, 10.0, 5.0], [10.0, 5.0, 0.0, 5.0]] {
+        for s in [[0.0, 5.0, 10.0, 5.0], [10.0, 5.0, 0.0, 5.0]].map(Segment::from) {
             let l = segment_to_polar(s).unwrap();
             assert!((l.theta_rad - PI / 2.0).abs() < 1e-12 && (l.rho_px - 5.0).abs() < 1e-12);
         }
         // Vertical x = 7: theta = 0, rho = 7, from both directions.
-        for s in [[7.0, 0.0, 7.0, 9.0], [7.0, 9.0, 7.0, 0.0]] {
+        for s in [[7.0, 0.0, 7.0, 9.0], [7.0, 9.0, 7.0, 0.0]].map(Segment::from) {
             let l = segment_to_polar(s).unwrap();
             assert!(l.theta_rad.abs() < 1e-12 && (l.rho_px - 7.0).abs() < 1e-12, "{l:?}");
         }
-        assert_eq!(segment_to_polar([1.0, 1.0, 1.0, 1.0]), None);
+        assert_eq!(segment_to_polar(Segment::from([1.0, 1.0, 1.0, 1.0])), None);
         // (rho, theta) = (3, -30 deg) is (-3, 150 deg); 2 pi - 1e-17 rounds to theta 0.
         let (r, t) = normalise_polar(3.0, (-30f64).to_radians());
         assert!((r + 3.0).abs() < 1e-12 && (t - 150f64.to_radians()).abs() < 1e-12);
@@ -336,7 +376,7 @@ mod tests {
         let (n, d) = ((th.cos(), th.sin()), (-th.sin(), th.cos()));
         let p = |t: f64| (10.0 * n.0 + t * d.0, 10.0 * n.1 + t * d.1);
         let (a, b) = (p(0.0), p(400.0));
-        let seg = [a.0, a.1, b.0, b.1];
+        let seg = Segment::from([a.0, a.1, b.0, b.1]);
         let det = PolarLine {
             rho_px: -10.0,
             theta_rad: 179.5f64.to_radians(),
@@ -359,7 +399,8 @@ mod tests {
             [300.0, 50.0, 200.0, 50.0],
             [10.0, 60.0, 100.0, 60.0],
             [5.0, 5.0, 5.0, 5.0],
-        ];
+        ]
+        .map(Segment::from);
         let opts = LineMatchOptions::default();
         let t = merge_truth_segments(&segs, &opts);
         assert_eq!(t.len(), 2);
@@ -388,7 +429,7 @@ mod tests {
         assert!((s.mean_drho_px - 0.2).abs() < 1e-9);
         assert!((s.precision - 1.0 / 3.0).abs() < 1e-12 && (s.recall - 0.5).abs() < 1e-12);
         // A slightly tilted collinear pair still merges and the fit lies between them.
-        let tilted = [[0.0, 0.0, 100.0, 1.0], [200.0, 2.5, 300.0, 3.5]];
+        let tilted = [[0.0, 0.0, 100.0, 1.0], [200.0, 2.5, 300.0, 3.5]].map(Segment::from);
         let m = merge_truth_segments(&tilted, &opts);
         assert_eq!(m.len(), 1);
         assert!((m[0].line.theta_rad.to_degrees() - 90.0).abs() < 1.0);
@@ -398,18 +439,18 @@ mod tests {
 
     /// Segments of length `len` tangent to the circle of radius `r` about the origin at normal
     /// angles `start + k step` degrees: consecutive ones differ by `step` in theta and 0 in rho.
-    fn arc(r: f64, start: f64, step: f64, n: usize, len: f64) -> Vec<[f64; 4]> {
+    fn arc(r: f64, start: f64, step: f64, n: usize, len: f64) -> Vec<Segment> {
         (0..n)
             .map(|k| {
                 let t = (start + step * k as f64).to_radians();
                 let (nx, ny) = (t.cos(), t.sin());
                 let (cx, cy) = (r * nx, r * ny);
-                [
+                Segment::from([
                     cx + ny * len / 2.0,
                     cy - nx * len / 2.0,
                     cx - ny * len / 2.0,
                     cy + nx * len / 2.0,
-                ]
+                ])
             })
             .collect()
     }
@@ -444,7 +485,8 @@ mod tests {
             [0.0, 10.0, 50.0, 10.3],
             [80.0, 10.2, 200.0, 10.0],
             [250.0, 10.1, 300.0, 10.4],
-        ];
+        ]
+        .map(Segment::from);
         assert_eq!(merge_truth_segments(&pieces, &opts).len(), 1);
     }
 }

@@ -12,6 +12,8 @@
 //! near pairs; Hopcroft-Karp augmentations never unmatch a vertex, so the seed's matched
 //! vertices stay matched. Pure data: no images, no borders.
 
+use glam::Vec2;
+
 /// Marker of an unmatched vertex in [`Matching`].
 pub const UNMATCHED: u32 = u32::MAX;
 
@@ -159,18 +161,17 @@ fn hopcroft_karp(offsets: &[usize], targets: &[u32], ml: &mut [u32], mr: &mut [u
 /// Candidate pairs `(i, j, distance_px)` between points `a[i]` and `b[j]` with Euclidean
 /// distance `<= radius_px`, sorted by increasing distance (ties by `i`, then `j`).
 ///
-/// Points are `(x, y)` in pixels. Non-finite points never pair; a negative or non-finite radius
+/// Points are pixels (f32, distances computed in f64). Non-finite points never pair; a negative or non-finite radius
 /// gives no pairs; a radius of 0 pairs only coincident points. Uses a uniform grid of cell size
 /// `radius_px` over `b`, so the cost is about `O((|a| + |b|) log |b| + pairs)`.
-pub fn point_candidates(a: &[(f32, f32)], b: &[(f32, f32)], radius_px: f64) -> Vec<(u32, u32, f64)> {
+pub fn point_candidates(a: &[Vec2], b: &[Vec2], radius_px: f64) -> Vec<(u32, u32, f64)> {
     let mut out = Vec::new();
     if !(radius_px >= 0.0 && radius_px.is_finite()) || a.is_empty() || b.is_empty() {
         return out;
     }
     let cell = if radius_px > 0.0 { radius_px } else { 1.0 };
-    let key =
-        |p: (f32, f32)| -> (i64, i64) { ((p.1 as f64 / cell).floor() as i64, (p.0 as f64 / cell).floor() as i64) };
-    let finite = |p: (f32, f32)| p.0.is_finite() && p.1.is_finite();
+    let key = |p: Vec2| -> (i64, i64) { ((p.y as f64 / cell).floor() as i64, (p.x as f64 / cell).floor() as i64) };
+    let finite = |p: Vec2| p.is_finite();
     let mut grid: Vec<((i64, i64), u32)> = b
         .iter()
         .enumerate()
@@ -193,7 +194,7 @@ pub fn point_candidates(a: &[(f32, f32)], b: &[(f32, f32)], radius_px: f64) -> V
                         break;
                     }
                     let q = b[j as usize];
-                    let (ex, ey) = (q.0 as f64 - p.0 as f64, q.1 as f64 - p.1 as f64);
+                    let (ex, ey) = (q.x as f64 - p.x as f64, q.y as f64 - p.y as f64);
                     let d2 = ex * ex + ey * ey;
                     if d2 <= r2 {
                         out.push((i as u32, j, d2.sqrt()));
@@ -209,7 +210,7 @@ pub fn point_candidates(a: &[(f32, f32)], b: &[(f32, f32)], radius_px: f64) -> V
 /// One-to-one matching of points `a` to points `b` within `radius_px`: [`point_candidates`]
 /// then [`match_candidates`] (nearest pairs preferred, maximum cardinality). Returns the
 /// matching and the matched pairs `(i, j, distance_px)` in increasing `i`.
-pub fn match_points_within(a: &[(f32, f32)], b: &[(f32, f32)], radius_px: f64) -> (Matching, Vec<(u32, u32, f64)>) {
+pub fn match_points_within(a: &[Vec2], b: &[Vec2], radius_px: f64) -> (Matching, Vec<(u32, u32, f64)>) {
     let cands = point_candidates(a, b, radius_px);
     let pairs: Vec<(u32, u32)> = cands.iter().map(|c| (c.0, c.1)).collect();
     let m = match_candidates(a.len(), b.len(), &pairs);
@@ -217,7 +218,7 @@ pub fn match_points_within(a: &[(f32, f32)], b: &[(f32, f32)], radius_px: f64) -
     for (i, &j) in m.left_to_right.iter().enumerate() {
         if j != UNMATCHED {
             let (p, q) = (a[i], b[j as usize]);
-            let d = ((q.0 as f64 - p.0 as f64).powi(2) + (q.1 as f64 - p.1 as f64).powi(2)).sqrt();
+            let d = ((q.x as f64 - p.x as f64).powi(2) + (q.y as f64 - p.y as f64).powi(2)).sqrt();
             matched.push((i as u32, j, d));
         }
     }
@@ -259,8 +260,8 @@ mod tests {
 
     #[test]
     fn point_pairs_within_radius() {
-        let a = [(0.0, 0.0), (10.0, 10.0), (f32::NAN, 0.0)];
-        let b = [(0.5, 0.0), (10.0, 12.5), (3.0, 0.0)];
+        let a = [(0.0, 0.0), (10.0, 10.0), (f32::NAN, 0.0)].map(Vec2::from);
+        let b = [(0.5, 0.0), (10.0, 12.5), (3.0, 0.0)].map(Vec2::from);
         let c = point_candidates(&a, &b, 2.0);
         // Only (0,0)-(0.5,0) is within 2 px: (10,10)-(10,12.5) is 2.5 px, (0,0)-(3,0) is 3 px.
         assert_eq!(c.len(), 1);

@@ -5,6 +5,7 @@
 
 pub mod edge_summary;
 pub mod edges;
+pub mod error;
 pub mod features;
 pub mod geometry;
 pub mod lines;

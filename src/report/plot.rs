@@ -29,18 +29,23 @@ pub enum Scale {
     Log,
 }
 
-pub(crate) fn font() -> std::result::Result<(), String> {
-    static REGISTERED: OnceLock<std::result::Result<(), String>> = OnceLock::new();
-    REGISTERED
-        .get_or_init(|| {
-            plotters::style::register_font(
-                "sans-serif",
-                FontStyle::Normal,
-                include_bytes!("../../assets/fonts/DejaVuSans.ttf"),
-            )
-            .map_err(|_| "cannot load the plot font".to_string())
-        })
-        .clone()
+/// The embedded plot font could not be registered with plotters (a broken build: the font is
+/// compiled in).
+#[derive(Clone, Copy, Debug, thiserror::Error)]
+#[error("cannot load the plot font")]
+pub(crate) struct FontError;
+
+/// Registers the embedded DejaVu Sans as plotters' `sans-serif` (once per process).
+pub(crate) fn font() -> std::result::Result<(), FontError> {
+    static REGISTERED: OnceLock<std::result::Result<(), FontError>> = OnceLock::new();
+    *REGISTERED.get_or_init(|| {
+        plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("../../assets/fonts/DejaVuSans.ttf"),
+        )
+        .map_err(|_| FontError)
+    })
 }
 
 /// Plots `series` into a `width` x `height` PNG at `path`. With a log scale the axis shows
@@ -56,7 +61,11 @@ pub fn plot_png(
     y_scale: Scale,
     (width, height): (u32, u32),
 ) -> Result<()> {
-    font().map_err(Error::Runtime)?;
+    let encode = |message: String| Error::Encode {
+        path: path.to_path_buf(),
+        message,
+    };
+    font().map_err(|e| encode(e.to_string()))?;
     let tx = |v: f64| {
         if x_scale == Scale::Log {
             (v > 0.0).then(|| v.log10())
@@ -83,7 +92,7 @@ pub fn plot_png(
         .collect();
     let all: Vec<&(f64, f64)> = data.iter().flatten().collect();
     if all.is_empty() {
-        return Err(Error::Runtime(format!("{}: nothing to plot", path.display())));
+        return Err(encode("nothing to plot".to_string()));
     }
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for (x, y) in &all {
@@ -101,7 +110,7 @@ pub fn plot_png(
     let mut buf = vec![0u8; width as usize * height as usize * 3];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
-        let err = |e: &dyn std::fmt::Display| Error::Runtime(format!("{}: plotting failed: {e}", path.display()));
+        let err = |e: &dyn std::fmt::Display| encode(format!("plotting failed: {e}"));
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 22))

@@ -2,20 +2,51 @@
 //! shutter and the exposure program, with every value validated and located.
 
 use crate::camera::distortion::BrownConrady;
-use crate::camera::exposure::{AutoIso, ExposureMode};
 use crate::camera::lens::{FovAxis, Pinhole, SENSOR_FORMATS, focal_length_for_fov, sensor_format};
-use crate::camera::metering::MeteringPattern;
 use crate::camera::program::ExposureProgram;
 use crate::camera::{ApertureShape, Camera, Shutter, ThinLens};
 use crate::error::Result;
 use crate::math::{Mat3, Quat, Vec3, rotation_from_euler_deg};
-use crate::scene::desc::{CameraDesc, Sp};
+use crate::scene::desc::{CameraDesc, KeyDesc, Sp};
 use crate::scene::validate::Ctx;
 
-/// Builds the camera of the `[camera]` table.
+#[path = "camera_exposure_load.rs"]
+mod exposure_keys;
+use exposure_keys::exposure_program;
+
+/// Builds the camera of the `[camera]` table. The keys are checked in a fixed order (lens
+/// model, resolution, sensor, focal length or view, pose, shutter, exposure, principal point,
+/// thin lens, distortion), so a file with several problems always reports the same first one.
 pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
     let span = c.span();
     let c = c.get_ref();
+    let thin = lens_model(ctx, c)?;
+    let (w, h) = resolution(ctx, c, &span)?;
+    let (sensor_w, sensor_h) = sensor_size(ctx, c, w, h)?;
+    let focal_length_mm = focal_length(ctx, c, &span, thin, (sensor_w, sensor_h))?;
+    let lens = Pinhole {
+        focal_length_mm,
+        sensor_width_mm: sensor_w,
+        sensor_height_mm: sensor_h,
+    };
+    let (position, rotation, motion) = camera_pose(ctx, c, &span)?;
+    let mut camera = Camera::new(w, h, lens, position, rotation);
+    camera.motion = motion;
+    (camera.shutter, camera.truth_per_row) = shutter(ctx, c)?;
+    camera.exposure = exposure_program(ctx, c, w, h)?;
+    camera.diffraction = c.diffraction.as_ref().is_some_and(|d| *d.get_ref());
+    if let Some(o) = &c.principal_point_offset_px {
+        camera = camera.with_principal_point_offset(ctx.vec2(o, "principal_point_offset_px")?);
+    }
+    if thin {
+        let lens = thin_lens(ctx, c, &span, &camera.exposure, focal_length_mm)?;
+        camera = camera.with_thin_lens(lens);
+    }
+    distortion(ctx, c, camera)
+}
+
+/// `model`: whether the camera is a thin lens (else a pinhole, which refuses the thin-lens keys).
+fn lens_model(ctx: &Ctx, c: &CameraDesc) -> Result<bool> {
     let thin = match &c.model {
         Some(m) => ctx.choice(m, "model", &["pinhole", "thin_lens"])? == "thin_lens",
         None => false,
@@ -34,9 +65,15 @@ pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
             }
         }
     }
+    Ok(thin)
+}
+
+/// `resolution`: `[width, height]` in pixels, each in 1 ..= 65536, at most
+/// [`crate::camera::MAX_PIXELS`] in all.
+fn resolution(ctx: &Ctx, c: &CameraDesc, span: &std::ops::Range<usize>) -> Result<(u32, u32)> {
     let Some(res) = &c.resolution else {
         return Err(ctx.err(
-            span,
+            span.clone(),
             "[camera]: missing key `resolution` (expected [width, height] in pixels)",
         ));
     };
@@ -58,8 +95,12 @@ pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
             ),
         ));
     }
+    Ok((w, h))
+}
 
-    // Sensor: a preset, explicit sizes, or full frame; square pixels fitted inside it.
+/// The sensor area the image uses, millimetres (width, height): a preset, explicit sizes, or
+/// full frame, with square pixels of pitch `min(width / w, height / h)` fitted inside it.
+fn sensor_size(ctx: &Ctx, c: &CameraDesc, w: u32, h: u32) -> Result<(f32, f32)> {
     let mut sensor = (36.0f32, 24.0f32);
     if let Some(p) = &c.sensor {
         let names: Vec<&str> = SENSOR_FORMATS.iter().map(|f| f.name).collect();
@@ -90,132 +131,148 @@ pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
         (None, None) => {}
     }
     let pitch_mm = (sensor.0 / w as f32).min(sensor.1 / h as f32);
-    let (sensor_w, sensor_h) = (pitch_mm * w as f32, pitch_mm * h as f32);
+    Ok((pitch_mm * w as f32, pitch_mm * h as f32))
+}
 
-    let focal_length_mm = match (&c.focal_length_mm, &c.fov_deg) {
+/// The focal length, millimetres: `focal_length_mm`, or the one that gives `fov_deg` along
+/// `fov_axis` on the sensor area `sensor` (width, height in millimetres).
+fn focal_length(
+    ctx: &Ctx,
+    c: &CameraDesc,
+    span: &std::ops::Range<usize>,
+    thin: bool,
+    sensor: (f32, f32),
+) -> Result<f32> {
+    match (&c.focal_length_mm, &c.fov_deg) {
         (Some(f), None) => {
             if let Some(a) = &c.fov_axis {
                 return Err(ctx.err(a.span(), "key `fov_axis` only goes with `fov_deg`"));
             }
-            ctx.positive(f, "focal_length_mm")?
+            ctx.positive(f, "focal_length_mm")
         }
-        (None, Some(fov)) => {
-            let deg = ctx.finite(fov, "fov_deg")?;
-            if !(deg > 0.0 && deg < 180.0) {
-                return Err(ctx.err(
-                    fov.span(),
-                    format!("key `fov_deg`: expected a field of view in (0, 180) degrees, got {deg}"),
-                ));
-            }
-            let Some(axis) = &c.fov_axis else {
-                return Err(ctx.err(
-                    fov.span(),
-                    "key `fov_deg` needs `fov_axis` = \"x\", \"y\" or \"diagonal\"",
-                ));
-            };
-            let axis = match ctx.choice(axis, "fov_axis", &["x", "y", "diagonal"])? {
-                "x" => FovAxis::X,
-                "y" => FovAxis::Y,
-                _ => FovAxis::Diagonal,
-            };
-            let extent = match axis {
-                FovAxis::X => sensor_w,
-                FovAxis::Y => sensor_h,
-                FovAxis::Diagonal => sensor_w.hypot(sensor_h),
-            };
-            // The view is honoured where the image is formed: a pinhole's sensor sits at f, a
-            // thin lens's at the image distance s_i = f S / (S - f) of its focus plane, so
-            // the requested view fixes s_i and the focal length is f = s_i S / (S + s_i).
-            let sensor_distance_mm = focal_length_for_fov(extent, deg.to_radians());
-            match (&c.focus_distance_m, thin) {
-                (Some(s), true) => {
-                    let focus_mm = ctx.positive(s, "focus_distance_m")? as f64 * 1000.0;
-                    let s_i = sensor_distance_mm as f64;
-                    (s_i * focus_mm / (focus_mm + s_i)) as f32
-                }
-                _ => sensor_distance_mm,
-            }
+        (None, Some(fov)) => focal_length_for_view(ctx, c, fov, thin, sensor),
+        (Some(f), Some(_)) => Err(ctx.err(f.span(), "give either `focal_length_mm` or `fov_deg`, not both")),
+        (None, None) => Err(ctx.err(
+            span.clone(),
+            "[camera]: missing key `focal_length_mm` (or `fov_deg` with `fov_axis`)",
+        )),
+    }
+}
+
+/// The focal length (mm) that gives the view `fov` (degrees) along `fov_axis` where the image
+/// is formed: a pinhole's sensor sits at f, a thin lens's at the image distance
+/// `s_i = f S / (S - f)` of its focus plane, so the requested view fixes `s_i` and the focal
+/// length is `f = s_i S / (S + s_i)`.
+fn focal_length_for_view(ctx: &Ctx, c: &CameraDesc, fov: &Sp<f32>, thin: bool, sensor: (f32, f32)) -> Result<f32> {
+    let (sensor_w, sensor_h) = sensor;
+    let deg = ctx.finite(fov, "fov_deg")?;
+    if !(deg > 0.0 && deg < 180.0) {
+        return Err(ctx.err(
+            fov.span(),
+            format!("key `fov_deg`: expected a field of view in (0, 180) degrees, got {deg}"),
+        ));
+    }
+    let Some(axis) = &c.fov_axis else {
+        return Err(ctx.err(
+            fov.span(),
+            "key `fov_deg` needs `fov_axis` = \"x\", \"y\" or \"diagonal\"",
+        ));
+    };
+    let axis = match ctx.choice(axis, "fov_axis", &["x", "y", "diagonal"])? {
+        "x" => FovAxis::X,
+        "y" => FovAxis::Y,
+        _ => FovAxis::Diagonal,
+    };
+    let extent = match axis {
+        FovAxis::X => sensor_w,
+        FovAxis::Y => sensor_h,
+        FovAxis::Diagonal => sensor_w.hypot(sensor_h),
+    };
+    let sensor_distance_mm = focal_length_for_fov(extent, deg.to_radians());
+    Ok(match (&c.focus_distance_m, thin) {
+        (Some(s), true) => {
+            let focus_mm = ctx.positive(s, "focus_distance_m")? as f64 * 1000.0;
+            let s_i = sensor_distance_mm as f64;
+            (s_i * focus_mm / (focus_mm + s_i)) as f32
         }
-        (Some(f), Some(_)) => return Err(ctx.err(f.span(), "give either `focal_length_mm` or `fov_deg`, not both")),
-        (None, None) => {
+        _ => sensor_distance_mm,
+    })
+}
+
+/// The camera's pose at its first time (centre of projection, camera-to-world rotation) and
+/// its keyframed motion, if `keyframes` is given.
+fn camera_pose(
+    ctx: &Ctx,
+    c: &CameraDesc,
+    span: &std::ops::Range<usize>,
+) -> Result<(Vec3, Mat3, Option<crate::motion::Keyframes>)> {
+    let Some(keys) = &c.keyframes else {
+        let (position, rotation) = pose(
+            ctx,
+            span.clone(),
+            &c.position,
+            &c.look_at,
+            &c.up,
+            &c.translate,
+            &c.rotate_deg,
+        )?;
+        return Ok((position, rotation, None));
+    };
+    for (v, k) in [
+        (c.position.as_ref().map(|v| v.span()), "position"),
+        (c.translate.as_ref().map(|v| v.span()), "translate"),
+        (c.look_at.as_ref().map(|v| v.span()), "look_at"),
+        (c.rotate_deg.as_ref().map(|v| v.span()), "rotate_deg"),
+        (c.up.as_ref().map(|v| v.span()), "up"),
+    ] {
+        if let Some(s) = v {
             return Err(ctx.err(
-                span,
-                "[camera]: missing key `focal_length_mm` (or `fov_deg` with `fov_axis`)",
+                s,
+                format!("[camera]: key `{k}` cannot go with `keyframes` (give the pose in each key)"),
             ));
         }
-    };
-    let lens = Pinhole {
-        focal_length_mm,
-        sensor_width_mm: sensor_w,
-        sensor_height_mm: sensor_h,
-    };
-
-    let (position, rotation);
-    let mut motion = None;
-    match &c.keyframes {
-        Some(keys) => {
-            for (v, k) in [
-                (c.position.as_ref().map(|v| v.span()), "position"),
-                (c.translate.as_ref().map(|v| v.span()), "translate"),
-                (c.look_at.as_ref().map(|v| v.span()), "look_at"),
-                (c.rotate_deg.as_ref().map(|v| v.span()), "rotate_deg"),
-                (c.up.as_ref().map(|v| v.span()), "up"),
-            ] {
-                if let Some(s) = v {
-                    return Err(ctx.err(
-                        s,
-                        format!("[camera]: key `{k}` cannot go with `keyframes` (give the pose in each key)"),
-                    ));
-                }
-            }
-            // Keys given as position + look_at re-aim between keys (motion.rs) when all are.
-            let mut aims = Vec::new();
-            let k = ctx.keyframes(keys, |k| {
-                let kd = k.get_ref();
-                if let Some(s) = &kd.scale {
-                    return Err(ctx.err(s.span(), "key `scale`: cameras do not scale"));
-                }
-                if let Some(t) = &kd.look_at {
-                    let up = kd.up.as_ref().map_or(Ok(Vec3::Y), |u| ctx.vec3(u, "up"))?;
-                    let target = ctx.vec3(t, "look_at")?;
-                    aims.push((*kd.time_s.get_ref(), crate::motion::Aim { target, up }));
-                }
-                let (p, r) = pose(
-                    ctx,
-                    k.span(),
-                    &kd.position,
-                    &kd.look_at,
-                    &kd.up,
-                    &kd.translate,
-                    &kd.rotate_deg,
-                )?;
-                Ok((p, Quat::from_mat3(&r), Vec3::ONE))
-            })?;
-            let n_keys = k.keys().len();
-            let k = if aims.len() == n_keys {
-                k.clone().with_aims(aims).unwrap_or(k)
-            } else {
-                k
-            };
-            let (p, r, _) = k.pose(k.keys()[0].time_s);
-            (position, rotation) = (p, Mat3::from_quat(r));
-            motion = Some(k);
-        }
-        None => {
-            (position, rotation) = pose(
-                ctx,
-                span.clone(),
-                &c.position,
-                &c.look_at,
-                &c.up,
-                &c.translate,
-                &c.rotate_deg,
-            )?;
-        }
     }
-    let mut camera = Camera::new(w, h, lens, position, rotation);
-    camera.motion = motion;
-    camera.shutter = match &c.shutter {
+    let k = camera_keyframes(ctx, keys)?;
+    let (p, r, _) = k.pose(k.keys()[0].time_s);
+    Ok((p, Mat3::from_quat(r), Some(k)))
+}
+
+/// The camera's `keyframes`: each key a pose; keys given as position + look_at re-aim between
+/// keys (motion.rs) when all are.
+fn camera_keyframes(ctx: &Ctx, keys: &Sp<Vec<Sp<KeyDesc>>>) -> Result<crate::motion::Keyframes> {
+    let mut aims = Vec::new();
+    let k = ctx.keyframes(keys, |k| {
+        let kd = k.get_ref();
+        if let Some(s) = &kd.scale {
+            return Err(ctx.err(s.span(), "key `scale`: cameras do not scale"));
+        }
+        if let Some(t) = &kd.look_at {
+            let up = kd.up.as_ref().map_or(Ok(Vec3::Y), |u| ctx.vec3(u, "up"))?;
+            let target = ctx.vec3(t, "look_at")?;
+            aims.push((*kd.time_s.get_ref(), crate::motion::Aim { target, up }));
+        }
+        let (p, r) = pose(
+            ctx,
+            k.span(),
+            &kd.position,
+            &kd.look_at,
+            &kd.up,
+            &kd.translate,
+            &kd.rotate_deg,
+        )?;
+        Ok((p, Quat::from_mat3(&r), Vec3::ONE))
+    })?;
+    Ok(if aims.len() == k.keys().len() {
+        k.clone().with_aims(aims).unwrap_or(k)
+    } else {
+        k
+    })
+}
+
+/// `shutter` (global or rolling, with `row_readout_s`) and whether the truth is taken per row
+/// (`truth_time = "row"`, rolling only).
+fn shutter(ctx: &Ctx, c: &CameraDesc) -> Result<(Shutter, bool)> {
+    match &c.shutter {
         Some(s) if ctx.choice(s, "shutter", &["global", "rolling"])? == "rolling" => {
             let Some(r) = &c.row_readout_s else {
                 return Err(ctx.err(
@@ -230,10 +287,11 @@ pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
                     format!("key `row_readout_s`: expected a time in (0, 1) seconds, got {row_readout_s}"),
                 ));
             }
-            if let Some(t) = &c.truth_time {
-                camera.truth_per_row = ctx.choice(t, "truth_time", &["frame", "row"])? == "row";
-            }
-            Shutter::Rolling { row_readout_s }
+            let truth_per_row = match &c.truth_time {
+                Some(t) => ctx.choice(t, "truth_time", &["frame", "row"])? == "row",
+                None => false,
+            };
+            Ok((Shutter::Rolling { row_readout_s }, truth_per_row))
         }
         _ => {
             if let Some(r) = &c.row_readout_s {
@@ -242,224 +300,108 @@ pub fn camera(ctx: &Ctx, c: &Sp<CameraDesc>) -> Result<Camera> {
             if let Some(t) = &c.truth_time {
                 return Err(ctx.err(t.span(), "key `truth_time` needs shutter = \"rolling\""));
             }
-            Shutter::Global
+            Ok((Shutter::Global, false))
         }
-    };
-    camera.exposure = exposure_program(ctx, c, w, h)?;
-    camera.diffraction = c.diffraction.as_ref().is_some_and(|d| *d.get_ref());
-    if let Some(o) = &c.principal_point_offset_px {
-        camera = camera.with_principal_point_offset(ctx.vec2(o, "principal_point_offset_px")?);
     }
-    if thin {
-        // The program chooses the f-number in shutter priority and program modes.
-        let f_number = match &c.f_number {
-            Some(n) => range64(ctx, n, "f_number", 0.5, 256.0)? as f32,
-            None if camera.exposure.chooses_f_number() => camera.exposure.given.f_number as f32,
-            None => {
-                // Only an explicit mode keeps an f-number it was not given.
-                let (at, mode) = match &c.exposure_mode {
-                    Some(m) => (m.span(), m.get_ref().as_str()),
-                    None => (span, camera.exposure.mode.name()),
-                };
-                return Err(ctx.err(
-                    at,
-                    format!(
-                        "[camera]: model \"thin_lens\" with exposure_mode \"{mode}\" needs key `f_number` (0.5 … 256; the mode keeps the f-number), or exposure_mode \"program\" / \"shutter_priority\" to let the meter choose it"
-                    ),
-                ));
-            }
-        };
-        let Some(s) = &c.focus_distance_m else {
-            return Err(ctx.err(
-                span,
-                "[camera]: model \"thin_lens\" needs key `focus_distance_m` (metres)",
-            ));
-        };
-        let focus_distance_m = ctx.positive(s, "focus_distance_m")?;
-        if focus_distance_m * 1000.0 <= focal_length_mm * 1.0001 {
-            return Err(ctx.err(
-                s.span(),
-                format!("key `focus_distance_m`: {focus_distance_m} m is not beyond the focal length ({focal_length_mm} mm): nothing can be in focus"),
-            ));
-        }
-        let aperture = match &c.aperture_blades {
-            Some(b) => {
-                let blades = ctx.int_in(b, "aperture_blades", 3, 32)? as u32;
-                let rotation = c
-                    .aperture_rotation_deg
-                    .as_ref()
-                    .map_or(Ok(0.0), |r| ctx.finite(r, "aperture_rotation_deg"))?;
-                ApertureShape::Blades {
-                    blades,
-                    rotation_rad: rotation.to_radians(),
-                }
-            }
-            None => {
-                if let Some(r) = &c.aperture_rotation_deg {
-                    return Err(ctx.err(r.span(), "key `aperture_rotation_deg` needs `aperture_blades`"));
-                }
-                ApertureShape::Round
-            }
-        };
-        camera = camera.with_thin_lens(ThinLens {
-            f_number,
-            focus_distance_m,
-            aperture,
-        });
-    }
-    if let Some(d) = &c.distortion {
-        let dd = d.get_ref();
-        let coef = |v: &Option<Sp<f64>>, key: &str| -> Result<f64> {
-            match v {
-                Some(v) if !v.get_ref().is_finite() || v.get_ref().abs() > 100.0 => Err(ctx.err(
-                    v.span(),
-                    format!(
-                        "key `{key}`: expected a finite coefficient in [-100, 100], got {}",
-                        v.get_ref()
-                    ),
-                )),
-                Some(v) => Ok(*v.get_ref()),
-                None => Ok(0.0),
-            }
-        };
-        let bc = BrownConrady {
-            k1: coef(&dd.k1, "k1")?,
-            k2: coef(&dd.k2, "k2")?,
-            k3: coef(&dd.k3, "k3")?,
-            p1: coef(&dd.p1, "p1")?,
-            p2: coef(&dd.p2, "p2")?,
-        };
-        camera = camera.with_distortion(bc).ok_or_else(|| {
-            ctx.err(
-                d.span(),
-                "key `distortion`: these coefficients fold the image over (the distortion is not invertible inside the image): some pixels would have no ray",
-            )
-        })?;
-    }
-    Ok(camera)
 }
 
-/// The `[camera]` exposure keys: mode, given values, metering, auto ISO, lens transmittance.
-fn exposure_program(ctx: &Ctx, c: &CameraDesc, w: u32, h: u32) -> Result<ExposureProgram> {
-    // Without `exposure_mode`, the mode follows from what the file fixes: an f-number gives
-    // aperture priority, a shutter time shutter priority, both manual, neither program.
-    let mode = match (&c.exposure_mode, c.f_number.is_some(), c.shutter_s.is_some()) {
-        (Some(m), _, _) => {
-            let name = ctx.choice(
-                m,
-                "exposure_mode",
-                &["program", "aperture_priority", "shutter_priority", "manual"],
-            )?;
-            ExposureMode::from_name(name).expect("name checked above")
-        }
-        (None, true, true) => ExposureMode::Manual,
-        (None, true, false) => ExposureMode::AperturePriority,
-        (None, false, true) => ExposureMode::ShutterPriority,
-        (None, false, false) => ExposureMode::Program,
+/// The thin lens of `model = "thin_lens"`: its focus distance (beyond the focal length) and
+/// aperture shape. Its f-number is not the lens's but the exposure program's (`program.given`,
+/// read with the exposure keys): this only checks that a mode that keeps it was given one.
+fn thin_lens(
+    ctx: &Ctx,
+    c: &CameraDesc,
+    span: &std::ops::Range<usize>,
+    program: &ExposureProgram,
+    focal_length_mm: f32,
+) -> Result<ThinLens> {
+    // The program chooses the f-number in shutter priority and program modes.
+    if c.f_number.is_none() && !program.chooses_f_number() {
+        // Only an explicit mode keeps an f-number it was not given.
+        let (at, mode) = match &c.exposure_mode {
+            Some(m) => (m.span(), m.get_ref().as_str()),
+            None => (span.clone(), program.mode.name()),
+        };
+        return Err(ctx.err(
+            at,
+            format!(
+                "[camera]: model \"thin_lens\" with exposure_mode \"{mode}\" needs key `f_number` (0.5 … 256; the mode keeps the f-number), or exposure_mode \"program\" / \"shutter_priority\" to let the meter choose it"
+            ),
+        ));
+    }
+    let Some(s) = &c.focus_distance_m else {
+        return Err(ctx.err(
+            span.clone(),
+            "[camera]: model \"thin_lens\" needs key `focus_distance_m` (metres)",
+        ));
     };
-    let mut p = ExposureProgram {
-        mode,
-        ..Default::default()
-    };
-    let mode = p.mode.name();
-    // Which given values the mode keeps (the others it chooses, so giving them is an error).
-    let (keeps_n, keeps_t) = match p.mode {
-        ExposureMode::Manual => (true, true),
-        ExposureMode::AperturePriority => (true, false),
-        ExposureMode::ShutterPriority => (false, true),
-        ExposureMode::Program => (false, false),
-    };
-    let thin = c.model.as_ref().is_some_and(|m| m.get_ref() == "thin_lens");
-    if let Some(n) = &c.f_number {
-        if !keeps_n {
-            return Err(ctx.err(n.span(), format!("key `f_number`: exposure_mode \"{mode}\" chooses the f-number; use \"manual\" or \"aperture_priority\" to set it")));
+    let focus_distance_m = ctx.positive(s, "focus_distance_m")?;
+    if focus_distance_m * 1000.0 <= focal_length_mm * 1.0001 {
+        return Err(ctx.err(
+            s.span(),
+            format!("key `focus_distance_m`: {focus_distance_m} m is not beyond the focal length ({focal_length_mm} mm): nothing can be in focus"),
+        ));
+    }
+    Ok(ThinLens {
+        focus_distance_m,
+        aperture: aperture_shape(ctx, c)?,
+    })
+}
+
+/// The aperture: round, or `aperture_blades` (3 ..= 32) turned by `aperture_rotation_deg`.
+fn aperture_shape(ctx: &Ctx, c: &CameraDesc) -> Result<ApertureShape> {
+    match &c.aperture_blades {
+        Some(b) => {
+            let blades = ctx.int_in(b, "aperture_blades", 3, 32)? as u32;
+            let rotation = c
+                .aperture_rotation_deg
+                .as_ref()
+                .map_or(Ok(0.0), |r| ctx.finite(r, "aperture_rotation_deg"))?;
+            Ok(ApertureShape::Blades {
+                blades,
+                rotation_rad: rotation.to_radians(),
+            })
         }
-        p.given.f_number = range64(ctx, n, "f_number", 0.5, 256.0)?;
-    } else if keeps_n && !thin {
-        p.given.f_number = 8.0;
-    }
-    if let Some(t) = &c.shutter_s {
-        if !keeps_t {
-            return Err(ctx.err(t.span(), format!("key `shutter_s`: exposure_mode \"{mode}\" chooses the shutter time; use \"manual\" or \"shutter_priority\" to set it")));
-        }
-        p.given.shutter_s = range64(ctx, t, "shutter_s", 1e-6, 3600.0)?;
-    }
-    if let Some(s) = &c.iso {
-        p.given.iso = range64(ctx, s, "iso", 1.0, 1e7)?;
-    }
-    if let Some(e) = &c.exposure_compensation_ev {
-        p.compensation_ev = range64(ctx, e, "exposure_compensation_ev", -10.0, 10.0)?;
-    }
-    if let Some(m) = &c.metering {
-        let name = ctx.choice(m, "metering", &["center_weighted", "average", "spot"])?;
-        p.metering = MeteringPattern::from_name(name, w as usize, h as usize).expect("name checked above");
-    }
-    let is_spot = matches!(p.metering, MeteringPattern::Spot { .. });
-    for (v, k) in [
-        (c.metering_spot_px.as_ref().map(|v| v.span()), "metering_spot_px"),
-        (
-            c.metering_spot_diameter.as_ref().map(|v| v.span()),
-            "metering_spot_diameter",
-        ),
-    ] {
-        if let Some(span) = v
-            && !is_spot
-        {
-            return Err(ctx.err(span, format!("key `{k}` needs metering = \"spot\"")));
-        }
-    }
-    if let MeteringPattern::Spot { center, diameter_frac } = &mut p.metering {
-        if let Some(v) = &c.metering_spot_px {
-            let s = ctx.vec2(v, "metering_spot_px")?;
-            if s.x < -0.5 || s.y < -0.5 || s.x > w as f32 - 0.5 || s.y > h as f32 - 0.5 {
-                return Err(ctx.err(
-                    v.span(),
-                    format!(
-                        "key `metering_spot_px`: [{}, {}] is outside the {w} x {h} image",
-                        s.x, s.y
-                    ),
-                ));
+        None => {
+            if let Some(r) = &c.aperture_rotation_deg {
+                return Err(ctx.err(r.span(), "key `aperture_rotation_deg` needs `aperture_blades`"));
             }
-            *center = (s.x as f64, s.y as f64);
-        }
-        if let Some(d) = &c.metering_spot_diameter {
-            *diameter_frac = ctx.in_range(d, "metering_spot_diameter", 1e-4, 1.0)? as f64;
+            Ok(ApertureShape::Round)
         }
     }
-    let auto = c.auto_iso.as_ref().is_some_and(|a| *a.get_ref());
-    for (v, k) in [
-        (c.auto_iso_max.as_ref().map(|v| v.span()), "auto_iso_max"),
-        (c.slowest_shutter_s.as_ref().map(|v| v.span()), "slowest_shutter_s"),
-    ] {
-        if let Some(span) = v
-            && !auto
-        {
-            return Err(ctx.err(span, format!("key `{k}` needs auto_iso = true")));
+}
+
+/// `camera` with the `[camera.distortion]` Brown-Conrady coefficients (each finite, within
+/// ±100), refused where they fold the image over.
+fn distortion(ctx: &Ctx, c: &CameraDesc, camera: Camera) -> Result<Camera> {
+    let Some(d) = &c.distortion else { return Ok(camera) };
+    let dd = d.get_ref();
+    let coef = |v: &Option<Sp<f64>>, key: &str| -> Result<f64> {
+        match v {
+            Some(v) if !v.get_ref().is_finite() || v.get_ref().abs() > 100.0 => Err(ctx.err(
+                v.span(),
+                format!(
+                    "key `{key}`: expected a finite coefficient in [-100, 100], got {}",
+                    v.get_ref()
+                ),
+            )),
+            Some(v) => Ok(*v.get_ref()),
+            None => Ok(0.0),
         }
-    }
-    if auto {
-        let max_iso = c
-            .auto_iso_max
-            .as_ref()
-            .map_or(Ok(6400.0), |v| range64(ctx, v, "auto_iso_max", p.given.iso, 1e7))?;
-        let slowest = c
-            .slowest_shutter_s
-            .as_ref()
-            .map(|v| range64(ctx, v, "slowest_shutter_s", 1e-6, 3600.0))
-            .transpose()?;
-        p.auto_iso = Some(AutoIso {
-            min_iso: p.given.iso,
-            max_iso,
-            slowest_shutter_s: slowest,
-        });
-    }
-    if let Some(t) = &c.transmittance {
-        p.transmittance = ctx.in_range(t, "transmittance", 1e-3, 1.0)? as f64;
-    }
-    if let Some(v) = &c.natural_vignetting {
-        p.natural_vignetting = *v.get_ref();
-    }
-    Ok(p)
+    };
+    let bc = BrownConrady {
+        k1: coef(&dd.k1, "k1")?,
+        k2: coef(&dd.k2, "k2")?,
+        k3: coef(&dd.k3, "k3")?,
+        p1: coef(&dd.p1, "p1")?,
+        p2: coef(&dd.p2, "p2")?,
+    };
+    camera.with_distortion(bc).ok_or_else(|| {
+        ctx.err(
+            d.span(),
+            "key `distortion`: these coefficients fold the image over (the distortion is not invertible inside the image): some pixels would have no ray",
+        )
+    })
 }
 
 /// A finite number in `[lo, hi]`, kept in double precision: exposure settings are written
@@ -511,7 +453,7 @@ fn pose(
                 Some(u) => ctx.vec3(u, "up")?,
                 None => Vec3::Y,
             };
-            let Some(r) = Camera::look_at_rotation(position, target, up) else {
+            let Some(r) = crate::motion::look_at_rotation(position, target, up) else {
                 return Err(ctx.err(
                     t.span(),
                     "key `look_at`: must differ from `position` and not lie along `up` from it",

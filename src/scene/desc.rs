@@ -1,21 +1,43 @@
 //! The serde schema of scene files (TOML), documented for users in `docs/scene-format.md`.
 //!
 //! Every field is wrapped in [`Sp`] (a value with its byte span in the file) so that the
-//! loader ([`super::load`]) can point at the exact line and column of any value it rejects.
+//! loader ([`super::load`](mod@super::load)) can point at the exact line and column of any value it rejects.
 //! Unknown keys are rejected by serde (`deny_unknown_fields`) with their location.
+//!
+//! The structs serialise too, to the same TOML: the dataset generator builds its scenes as
+//! descriptions in code (values wrapped by [`sp`], with no span), loads them with
+//! [`crate::scene::load_desc`] and writes them as `scene.toml`.
 //!
 //! Each table is flat: its `type` key selects the variant and the loader checks that only the
 //! keys meaningful for that type are present. (Serde's internally tagged enums would lose the
 //! spans, so they are not used.)
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// A value with the byte range it came from in the scene file.
 pub type Sp<T> = toml::Spanned<T>;
 
+/// A value built in code, with no place in a file (the empty span at offset 0): how the
+/// dataset generator fills a description.
+pub fn sp<T>(value: T) -> Sp<T> {
+    Sp::new(0..0, value)
+}
+
+/// `Default` for a table whose `type` key is required: an empty `type` (to be set) and no
+/// other key.
+macro_rules! default_with_type {
+    ($t:ident { $($field:ident),* $(,)? }) => {
+        impl Default for $t {
+            fn default() -> Self {
+                Self { kind: sp(String::new()), $($field: None),* }
+            }
+        }
+    };
+}
+
 /// The whole scene file.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneDesc {
     /// `[render]`: sampling settings.
@@ -27,18 +49,18 @@ pub struct SceneDesc {
     #[serde(default)]
     pub sensor: Option<Sp<SensorDesc>>,
     /// `[materials.NAME]`: named materials, referenced by objects.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub materials: BTreeMap<String, Sp<MaterialDesc>>,
     /// `[[object]]`: the shapes.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub object: Vec<Sp<ObjectDesc>>,
     /// `[[light]]`: the lights.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub light: Vec<Sp<LightDesc>>,
 }
 
 /// `[render]`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RenderDesc {
     /// Samples per pixel (default 64).
@@ -56,7 +78,7 @@ pub struct RenderDesc {
 /// One key of `keyframes = [{ time_s = ..., translate = [...], rotate_deg = [...], scale = ... }]`
 /// (objects) or `{ time_s, position, look_at, up }` / `{ time_s, translate, rotate_deg }`
 /// (camera).
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct KeyDesc {
     /// Time of the key, seconds.
@@ -76,7 +98,7 @@ pub struct KeyDesc {
 }
 
 /// `[camera]`. Later models (thin lens, exposure) add keys here without breaking files.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraDesc {
     /// `"pinhole"` (default) or `"thin_lens"`.
@@ -157,7 +179,7 @@ pub struct CameraDesc {
 }
 
 /// `distortion = { k1 = ..., k2 = ..., k3 = ..., p1 = ..., p2 = ... }`: each default 0.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DistortionDesc {
     /// Radial r^2 coefficient.
@@ -173,7 +195,7 @@ pub struct DistortionDesc {
 }
 
 /// `[sensor]`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorDesc {
     /// A sensor preset (`"ideal"` default: noise-free), whose fields the keys below override.
@@ -234,7 +256,7 @@ pub struct SensorDesc {
 }
 
 /// A texture given inline as `albedo_texture = { type = "...", ... }`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TextureDesc {
     /// `"image"`, `"checker"`, `"grid"` or `"noise"`.
@@ -259,7 +281,7 @@ pub struct TextureDesc {
 }
 
 /// `[materials.NAME]`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialDesc {
     /// `"lambertian"`, `"mirror"`, `"conductor"` or `"plastic"`.
@@ -278,7 +300,7 @@ pub struct MaterialDesc {
 }
 
 /// `[[object]]`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectDesc {
     /// `"quad"`, `"plane"`, `"box"`, `"sphere"`, `"disk"`, `"cylinder"`, `"obj"` or `"gltf"`.
@@ -325,7 +347,7 @@ pub struct ObjectDesc {
 }
 
 /// `[[light]]`.
-#[derive(Debug, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightDesc {
     /// `"point"`, `"spot"`, `"sun"`, `"area"` or `"environment"`.
@@ -360,3 +382,72 @@ pub struct LightDesc {
     /// Whether the area light emits from both faces (default false).
     pub two_sided: Option<Sp<bool>>,
 }
+
+impl Default for KeyDesc {
+    /// A key at time 0 with no pose keys.
+    fn default() -> Self {
+        Self {
+            time_s: sp(0.0),
+            translate: None,
+            rotate_deg: None,
+            scale: None,
+            position: None,
+            look_at: None,
+            up: None,
+        }
+    }
+}
+
+default_with_type!(TextureDesc {
+    path,
+    srgb,
+    uv_scale,
+    color_a,
+    color_b,
+    line_width,
+    octaves,
+    seed
+});
+default_with_type!(MaterialDesc {
+    albedo,
+    albedo_texture,
+    color,
+    roughness,
+    ior
+});
+default_with_type!(ObjectDesc {
+    name,
+    class,
+    material,
+    translate,
+    rotate_deg,
+    scale,
+    size,
+    radius,
+    height,
+    capped,
+    segments,
+    rings,
+    path,
+    emission_nits,
+    emission_color,
+    flip_normals,
+    keyframes,
+    keypoints,
+});
+default_with_type!(LightDesc {
+    name,
+    color,
+    position,
+    look_at,
+    intensity_cd,
+    inner_angle_deg,
+    outer_angle_deg,
+    direction,
+    illuminance_lux,
+    luminance_nits,
+    size,
+    translate,
+    rotate_deg,
+    two_sided,
+});

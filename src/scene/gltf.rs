@@ -7,6 +7,7 @@
 //! Textures themselves are returned as stored (row 0 = top of the image).
 
 use crate::math::{Mat3, Mat4, Transform, Vec2, Vec3};
+use crate::scene::asset_error::AssetError;
 use crate::scene::mesh::TriMesh;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -70,19 +71,44 @@ pub struct RgbaImage8 {
 /// singular world matrix (skipped); they do not repeat the file path (the caller prefixes it).
 /// Malformed data the `gltf` crate would panic on is checked for first, and any remaining
 /// panic inside it is caught and turned into an error.
-pub fn load_gltf(path: &Path) -> Result<(Vec<GltfShape>, Vec<String>), String> {
+pub fn load_gltf(path: &Path) -> Result<(Vec<GltfShape>, Vec<String>), AssetError> {
     let bytes = crate::input::read_bytes(path, "glTF file", crate::input::BINARY_MAX_BYTES)
-        .map_err(|e| format!("cannot read glTF file: {e}"))?;
+        .map_err(|e| AssetError::read("glTF file", e))?;
     catch_unwind(AssertUnwindSafe(|| load_bytes(path, &bytes))).unwrap_or_else(|_| {
-        Err(format!(
+        Err(AssetError::Malformed(format!(
             "cannot load glTF file {}: malformed data (the glTF reader panicked)",
             path.display()
-        ))
+        )))
     })
 }
 
-fn load_bytes(path: &Path, bytes: &[u8]) -> Result<(Vec<GltfShape>, Vec<String>), String> {
-    let err = |e: &dyn std::fmt::Display| format!("cannot load glTF file {}: {e}", path.display());
+/// The shapes and warnings of the glTF file `path` whose bytes are `bytes`.
+fn load_bytes(path: &Path, bytes: &[u8]) -> Result<(Vec<GltfShape>, Vec<String>), AssetError> {
+    let err =
+        |e: &dyn std::fmt::Display| AssetError::Malformed(format!("cannot load glTF file {}: {e}", path.display()));
+    let base = path.parent().unwrap_or(Path::new("."));
+    let (document, buffers) = read_document(bytes, base, &err)?;
+    let mut warnings = Vec::new();
+    let images = read_images(&document, base, &buffers, &mut warnings);
+    let materials: Vec<GltfMaterial> = document
+        .materials()
+        .map(|m| convert_material(&m, &images, &mut warnings))
+        .collect();
+    let scene = document
+        .default_scene()
+        .or_else(|| document.scenes().next())
+        .ok_or_else(|| err(&"the file contains no scene"))?;
+    let shapes = scene_shapes(&document, &scene, &buffers, &materials, &mut warnings);
+    Ok((shapes, warnings))
+}
+
+/// The checked document and its buffers: malformed data the `gltf` crate would panic on and
+/// every external file it names are checked before it reads them.
+fn read_document(
+    bytes: &[u8],
+    base: &Path,
+    err: &dyn Fn(&dyn std::fmt::Display) -> AssetError,
+) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), AssetError> {
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(&e))?;
     // gltf-json's validation indexes the accessors with attribute indices unchecked: check
     // first, so that malformed files give an error instead of a panic...
@@ -120,7 +146,6 @@ fn load_bytes(path: &Path, bytes: &[u8]) -> Result<(Vec<GltfShape>, Vec<String>)
     {
         return Err(err(&format!("URI {bad:?} does not percent-decode to UTF-8")));
     }
-    let base = path.parent().unwrap_or(Path::new("."));
     // Every external file the document names is checked before gltf reads it: a missing one
     // is named (gltf's error only says "No such file or directory"), and a pipe, device or
     // folder, or a file over the size limit, is refused unread.
@@ -135,14 +160,24 @@ fn load_bytes(path: &Path, bytes: &[u8]) -> Result<(Vec<GltfShape>, Vec<String>)
         }
     }
     let buffers = gltf::import_buffers(&document, Some(base), blob).map_err(|e| err(&e))?;
-    let mut warnings = Vec::new();
-    let images: Vec<Option<RgbaImage8>> = document
+    Ok((document, buffers))
+}
+
+/// Each image decoded to 8-bit RGBA; one that cannot be read or decoded is `None` and a
+/// warning (its material keeps its factors).
+fn read_images(
+    document: &gltf::Document,
+    base: &Path,
+    buffers: &[gltf::buffer::Data],
+    warnings: &mut Vec<String>,
+) -> Vec<Option<RgbaImage8>> {
+    document
         .images()
         .map(|img| {
             let what = img
                 .name()
                 .map_or_else(|| format!("image {}", img.index()), |n| format!("image {n:?}"));
-            match gltf::image::Data::from_source(img.source(), Some(base), &buffers) {
+            match gltf::image::Data::from_source(img.source(), Some(base), buffers) {
                 Ok(data) => to_rgba8(data)
                     .map_err(|e| warnings.push(format!("{what}: {e}; ignored")))
                     .ok(),
@@ -152,11 +187,18 @@ fn load_bytes(path: &Path, bytes: &[u8]) -> Result<(Vec<GltfShape>, Vec<String>)
                 }
             }
         })
-        .collect();
-    let materials: Vec<GltfMaterial> = document
-        .materials()
-        .map(|m| convert_material(&m, &images, &mut warnings))
-        .collect();
+        .collect()
+}
+
+/// The triangle primitives of the nodes of `scene`, in world space (node matrices multiplied
+/// down the hierarchy), with their materials; everything skipped is a warning.
+fn scene_shapes(
+    document: &gltf::Document,
+    scene: &gltf::Scene,
+    buffers: &[gltf::buffer::Data],
+    materials: &[GltfMaterial],
+    warnings: &mut Vec<String>,
+) -> Vec<GltfShape> {
     // glTF's default material (section 3.9.6): white, fully metallic, fully rough.
     let default_material = GltfMaterial {
         name: "default".to_owned(),
@@ -166,11 +208,6 @@ fn load_bytes(path: &Path, bytes: &[u8]) -> Result<(Vec<GltfShape>, Vec<String>)
         roughness: 1.0,
         emissive: Vec3::ZERO,
     };
-    let scene = document
-        .default_scene()
-        .or_else(|| document.scenes().next())
-        .ok_or_else(|| err(&"the file contains no scene"))?;
-
     let mut shapes = Vec::new();
     let mut skipped: Vec<String> = Vec::new();
     let mut visited = vec![false; document.nodes().len()];
@@ -208,7 +245,7 @@ fn load_bytes(path: &Path, bytes: &[u8]) -> Result<(Vec<GltfShape>, Vec<String>)
                 skipped.push(format!("{name} ({:?})", prim.mode()));
                 continue;
             }
-            let Some(local) = read_primitive(&prim, &buffers, &name, &mut warnings) else {
+            let Some(local) = read_primitive(&prim, buffers, &name, warnings) else {
                 continue;
             };
             let mut mesh = local.transformed(&to_world);
@@ -234,7 +271,7 @@ fn load_bytes(path: &Path, bytes: &[u8]) -> Result<(Vec<GltfShape>, Vec<String>)
             skipped.join(", ")
         ));
     }
-    Ok((shapes, warnings))
+    shapes
 }
 
 /// Whether a relative URI percent-decodes to valid UTF-8 (the `gltf` importer panics otherwise).
@@ -410,7 +447,7 @@ fn convert_material(m: &gltf::Material, images: &[Option<RgbaImage8>], warnings:
 }
 
 /// Converts gltf's decoded image (any of its channel layouts) to 8-bit RGBA.
-fn to_rgba8(d: gltf::image::Data) -> Result<RgbaImage8, String> {
+fn to_rgba8(d: gltf::image::Data) -> Result<RgbaImage8, AssetError> {
     use gltf::image::Format as F;
     let (channels, bytes): (usize, usize) = match d.format {
         F::R8 => (1, 1),
@@ -426,10 +463,10 @@ fn to_rgba8(d: gltf::image::Data) -> Result<RgbaImage8, String> {
     };
     let count = d.width as usize * d.height as usize;
     if d.pixels.len() != count * channels * bytes {
-        return Err(format!(
+        return Err(AssetError::Malformed(format!(
             "pixel data size does not match {}x{} ({:?})",
             d.width, d.height, d.format
-        ));
+        )));
     }
     let channel = |c: &[u8]| -> u8 {
         match c.len() {
@@ -471,34 +508,35 @@ fn to_rgba8(d: gltf::image::Data) -> Result<RgbaImage8, String> {
 /// schemes are refused (camsim reads local files only). A missing file is an error when
 /// `missing_is_error` (buffers); a missing image is left to the loader, which warns and
 /// ignores it.
-fn check_external(base: &Path, uri: &str, what: &str, missing_is_error: bool) -> Result<(), String> {
+fn check_external(base: &Path, uri: &str, what: &str, missing_is_error: bool) -> Result<(), AssetError> {
     if uri.starts_with("data:") {
         return Ok(());
     }
     let file = if let Some(rest) = uri.strip_prefix("file://") {
         PathBuf::from(percent_decode(rest))
     } else if uri.contains(':') {
-        return Err(format!(
+        return Err(AssetError::Malformed(format!(
             "{what}: URI {uri:?} has a scheme camsim does not read (relative paths, file:// and data: only)"
-        ));
+        )));
     } else {
         base.join(percent_decode(uri))
     };
     if std::fs::metadata(&file).is_err_and(|e| e.kind() == std::io::ErrorKind::NotFound) {
         return if missing_is_error {
-            Err(format!("{what} not found: {}", file.display()))
+            Err(AssetError::Malformed(format!("{what} not found: {}", file.display())))
         } else {
             Ok(())
         };
     }
-    let meta = crate::input::check_regular_file(&file, &format!("glTF {what}")).map_err(|e| e.to_string())?;
+    let meta = crate::input::check_regular_file(&file, &format!("glTF {what}"))
+        .map_err(|e| AssetError::Malformed(e.to_string()))?;
     if meta.len() > crate::input::BINARY_MAX_BYTES {
-        return Err(format!(
+        return Err(AssetError::Malformed(format!(
             "{what}: {} is {} bytes, over the {} MiB limit (see docs/scene-format.md, \"Input limits\")",
             file.display(),
             meta.len(),
             crate::input::BINARY_MAX_BYTES >> 20
-        ));
+        )));
     }
     Ok(())
 }

@@ -39,22 +39,40 @@ pub fn load_str(text: &str, file: &Path, dir: &Path) -> Result<Scene> {
         dir: dir.to_path_buf(),
     };
     let desc: SceneDesc = toml::from_str(text).map_err(|e| ctx.from_toml(&e))?;
-    let render = render_settings(&ctx, desc.render.as_ref())?;
+    build(&ctx, &desc)
+}
+
+/// Loads a scene from its description `desc` (built in code, e.g. by the dataset generator),
+/// with every check of [`load_str`]; errors name `file` (at line 1: a description built in
+/// code has no text) and relative paths resolve against `dir`.
+pub fn load_desc(desc: &SceneDesc, file: &Path, dir: &Path) -> Result<Scene> {
+    let ctx = Ctx {
+        file,
+        src: "",
+        dir: dir.to_path_buf(),
+    };
+    build(&ctx, desc)
+}
+
+/// Validates `desc` and builds the scene.
+fn build(ctx: &Ctx, desc: &SceneDesc) -> Result<Scene> {
+    let file = ctx.file;
+    let render = render_settings(ctx, desc.render.as_ref())?;
     let Some(cam) = desc.camera.as_ref() else {
         return Err(ctx.err(
             0..0,
             "missing table [camera] (position, look_at, resolution and focal_length_mm or fov_deg)",
         ));
     };
-    let camera = crate::scene::camera_load::camera(&ctx, cam)?;
-    let sensor = crate::scene::sensor_load::sensor(&ctx, desc.sensor.as_ref())?;
+    let camera = crate::scene::camera_load::camera(ctx, cam)?;
+    let sensor = crate::scene::sensor_load::sensor(ctx, desc.sensor.as_ref())?;
     let mut materials = Vec::new();
     let mut names = BTreeMap::new();
     for (name, m) in &desc.materials {
         names.insert(name.clone(), materials.len() as u32);
-        materials.push(material(&ctx, name, m)?);
+        materials.push(material(ctx, name, m)?);
     }
-    let mut builder = Builder::new(&ctx, materials, names);
+    let mut builder = Builder::new(ctx, materials, names);
     for (i, o) in desc.object.iter().enumerate() {
         builder.object(i, o)?;
     }

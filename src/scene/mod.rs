@@ -1,6 +1,7 @@
-//! Scenes: the file schema ([`desc`]), the loader with all validation ([`load`]), meshes,
+//! Scenes: the file schema ([`desc`]), the loader with all validation ([`load`](mod@load)), meshes,
 //! textures, and the loaded, world-space [`Scene`] the renderer consumes.
 
+pub mod asset_error;
 pub mod build;
 pub mod camera_load;
 pub mod desc;
@@ -17,7 +18,7 @@ pub mod validate;
 use crate::camera::Camera;
 use crate::light::{EmissiveTriangle, Light};
 use crate::math::{Vec2, Vec3};
-pub use load::{load, load_str};
+pub use load::{load, load_desc, load_str};
 use std::path::PathBuf;
 pub use surface::SurfaceMaterial;
 

@@ -6,6 +6,7 @@
 //! winding (OBJ faces are counter-clockwise seen from the front).
 
 use crate::math::{Vec2, Vec3};
+use crate::scene::asset_error::AssetError;
 use crate::scene::mesh::TriMesh;
 use std::cell::RefCell;
 use std::fs;
@@ -54,10 +55,12 @@ pub struct ObjMaterial {
 /// A `.mtl` that exists but does not parse is an error naming that file. Points and lines are
 /// ignored; triangles with out-of-range indices, non-finite vertices or zero area are dropped,
 /// and objects left without triangles are omitted. Normals are renormalised.
-pub fn load_obj(path: &Path) -> Result<Vec<ObjShape>, String> {
+pub fn load_obj(path: &Path) -> Result<Vec<ObjShape>, AssetError> {
     let text = crate::input::read_text(path, "OBJ file", crate::input::BINARY_MAX_BYTES)
-        .map_err(|e| format!("cannot read OBJ file: {e}"))?;
-    check_relative_indices(&text).map_err(|e| format!("cannot parse OBJ file {}: {e}", path.display()))?;
+        .map_err(|e| AssetError::read("OBJ file", e))?;
+    let malformed =
+        |e: &dyn std::fmt::Display| AssetError::Malformed(format!("cannot parse OBJ file {}: {e}", path.display()));
+    check_relative_indices(&text).map_err(|e| malformed(&e))?;
     let base = path.parent().unwrap_or(Path::new("."));
     // (folder, material count) of each successfully loaded .mtl, in load order.
     let libs: RefCell<Vec<(PathBuf, usize)>> = RefCell::new(Vec::new());
@@ -71,7 +74,9 @@ pub fn load_obj(path: &Path) -> Result<Vec<ObjShape>, String> {
         }
         let parsed = match crate::input::read_text(&full, "MTL file", crate::input::TEXT_MAX_BYTES) {
             Err(e) => Err(e.to_string()),
-            Ok(t) => expand_colours(&t).and_then(|t| tobj::load_mtl_buf(&mut t.as_bytes()).map_err(|e| e.to_string())),
+            Ok(t) => expand_colours(&t)
+                .map_err(|e| e.to_string())
+                .and_then(|t| tobj::load_mtl_buf(&mut t.as_bytes()).map_err(|e| e.to_string())),
         };
         match parsed {
             Ok(lib) => {
@@ -87,9 +92,9 @@ pub fn load_obj(path: &Path) -> Result<Vec<ObjShape>, String> {
             }
         }
     });
-    let (models, materials) = loaded.map_err(|e| format!("cannot parse OBJ file {}: {e}", path.display()))?;
+    let (models, materials) = loaded.map_err(|e| malformed(&e))?;
     if let Some(msg) = mtl_error.into_inner() {
-        return Err(msg);
+        return Err(AssetError::Malformed(msg));
     }
     let materials = materials.unwrap_or_default();
     let libs = libs.into_inner();
@@ -114,9 +119,17 @@ pub fn load_obj(path: &Path) -> Result<Vec<ObjShape>, String> {
     Ok(shapes)
 }
 
+/// A problem on one line (1-based) of an OBJ or MTL file.
+#[derive(Debug, thiserror::Error)]
+#[error("line {line}: {message}")]
+struct LineError {
+    line: usize,
+    message: String,
+}
+
 /// Rejects relative (negative) face indices that reach before the first element, with the
 /// line number (tobj's own arithmetic would overflow on them).
-fn check_relative_indices(text: &str) -> Result<(), String> {
+fn check_relative_indices(text: &str) -> Result<(), LineError> {
     let mut counts = [0usize; 3]; // v, vt, vn seen so far
     for (line_no, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
@@ -130,7 +143,10 @@ fn check_relative_indices(text: &str) -> Result<(), String> {
                         continue;
                     };
                     if i < 0 && counts.get(k).is_none_or(|&n| i.unsigned_abs() > n) {
-                        return Err(format!("line {}: relative index {i} is out of range", line_no + 1));
+                        return Err(LineError {
+                            line: line_no + 1,
+                            message: format!("relative index {i} is out of range"),
+                        });
                     }
                 }
             }
@@ -142,14 +158,17 @@ fn check_relative_indices(text: &str) -> Result<(), String> {
 
 /// MTL colour statements (`Ka`, `Kd`, `Ks`, `Ke`) with a single value mean grey
 /// (`Kd r` = `Kd r r r`, as the MTL spec allows); two values are an error (tobj would panic).
-fn expand_colours(text: &str) -> Result<String, String> {
+fn expand_colours(text: &str) -> Result<String, LineError> {
     let mut out = String::with_capacity(text.len() + 64);
     for (line_no, line) in text.lines().enumerate() {
         let words: Vec<&str> = line.split_whitespace().collect();
         match words.as_slice() {
             [k @ ("Ka" | "Kd" | "Ks" | "Ke"), v] => out.push_str(&format!("{k} {v} {v} {v}")),
             [k @ ("Ka" | "Kd" | "Ks" | "Ke"), ..] if words.len() < 4 => {
-                return Err(format!("line {}: {k} needs 1 or 3 values", line_no + 1));
+                return Err(LineError {
+                    line: line_no + 1,
+                    message: format!("{k} needs 1 or 3 values"),
+                });
             }
             _ => out.push_str(line),
         }

@@ -9,13 +9,31 @@ use crate::scene::texture::Texture;
 #[derive(Clone, Debug, PartialEq)]
 pub enum SurfaceMaterial {
     /// Ideal diffuse reflector with reflectance `albedo`.
-    Lambertian { albedo: Texture },
+    Lambertian {
+        /// Reflectance in [0, 1] per RGB channel (linear), possibly textured.
+        albedo: Texture,
+    },
     /// Perfect mirror with reflectance `color`.
-    Mirror { color: Vec3 },
+    Mirror {
+        /// Reflectance per RGB channel (linear).
+        color: Vec3,
+    },
     /// GGX rough conductor (ideal-conductor Fresnel tinted by `color`), roughness alpha `alpha`.
-    Conductor { color: Vec3, alpha: f32 },
+    Conductor {
+        /// Tint of the Fresnel reflectance per RGB channel (linear).
+        color: Vec3,
+        /// GGX roughness alpha (squared perceptual roughness).
+        alpha: f32,
+    },
     /// Diffuse base under a GGX dielectric coat of index `ior`, roughness alpha `alpha`.
-    Plastic { diffuse: Texture, ior: f32, alpha: f32 },
+    Plastic {
+        /// Reflectance of the diffuse base per RGB channel (linear), possibly textured.
+        diffuse: Texture,
+        /// Index of refraction of the coat.
+        ior: f32,
+        /// GGX roughness alpha of the coat.
+        alpha: f32,
+    },
 }
 
 impl SurfaceMaterial {

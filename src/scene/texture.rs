@@ -4,6 +4,7 @@
 //! multiplies uv before lookup, and every texture repeats with period 1 in scaled uv.
 
 use crate::math::{Vec2, Vec3};
+use crate::scene::asset_error::AssetError;
 
 /// A texture bound to a material parameter.
 #[derive(Clone, Debug, PartialEq)]
@@ -14,24 +15,36 @@ pub enum Texture {
     Image(ImageTexture),
     /// Alternating squares: `color_a` where floor(u) + floor(v) is even.
     Checker {
+        /// First colour (linear RGB).
         color_a: Vec3,
+        /// Second colour (linear RGB).
         color_b: Vec3,
+        /// Repetitions per unit of texture coordinate (u, v).
         uv_scale: Vec2,
     },
     /// Lines of `color_b` (width `line_width`, a fraction of a cell) on `color_a`.
     Grid {
+        /// Background colour (linear RGB).
         color_a: Vec3,
+        /// Line colour (linear RGB).
         color_b: Vec3,
+        /// Line width as a fraction of a cell.
         line_width: f32,
+        /// Repetitions per unit of texture coordinate (u, v).
         uv_scale: Vec2,
     },
     /// Fractal value noise (sum of `octaves` bilinear-smoothstep lattice noises, each at twice
     /// the frequency and half the amplitude of the last) blending `color_a` into `color_b`.
     Noise {
+        /// Colour at noise 0 (linear RGB).
         color_a: Vec3,
+        /// Colour at noise 1 (linear RGB).
         color_b: Vec3,
+        /// Number of octaves summed.
         octaves: u32,
+        /// Seed of the lattice values.
         seed: u32,
+        /// Repetitions per unit of texture coordinate (u, v).
         uv_scale: Vec2,
     },
 }
@@ -98,11 +111,11 @@ impl Texture {
 impl ImageTexture {
     /// Reads an image file (PNG or JPEG); `srgb` says whether its values are sRGB-encoded
     /// (decoded to linear here) or already linear. Errors name the file.
-    pub fn load(path: &std::path::Path, srgb: bool, uv_scale: Vec2) -> Result<Self, String> {
+    pub fn load(path: &std::path::Path, srgb: bool, uv_scale: Vec2) -> Result<Self, AssetError> {
         let bytes = crate::input::read_bytes(path, "PNG or JPEG image", crate::input::BINARY_MAX_BYTES)
-            .map_err(|e| format!("cannot read image: {e}"))?;
+            .map_err(|e| AssetError::read("image", e))?;
         let img = image::load_from_memory(&bytes)
-            .map_err(|e| format!("cannot read image {}: {e}", path.display()))?
+            .map_err(|e| AssetError::Malformed(format!("cannot read image {}: {e}", path.display())))?
             .to_rgb32f();
         let decode = |x: f32| if srgb { srgb_to_linear(x) } else { x };
         let texels = img

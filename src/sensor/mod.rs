@@ -6,6 +6,7 @@ pub mod emva;
 pub mod model;
 pub mod noise;
 pub mod pipeline;
+pub mod poisson;
 pub mod presets;
 pub mod response;
 

@@ -17,6 +17,40 @@
 
 use crate::camera::exposure::{ISO_12232_SATURATION_CONSTANT, PHOTONS_PER_UM2_PER_LUX_S_555NM};
 
+/// Why [`SensorParams::validate`] refused a parameter set: the first invalid parameter and
+/// its value.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum InvalidSensorParams {
+    /// The pixel pitch (µm) is not positive and finite.
+    #[error("pixel_pitch_um must be > 0 (got {0})")]
+    PixelPitch(f64),
+    /// A quantum efficiency is outside [0, 1].
+    #[error("quantum_efficiency must be in [0, 1] (got {0})")]
+    QuantumEfficiency(f64),
+    /// A parameter outside its range (not finite, negative, or zero where it must be positive).
+    #[error("{name} is out of range (got {value})")]
+    OutOfRange {
+        /// The field's name, e.g. `full_well_e`.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The ADC resolution is not 1..=16 bits.
+    #[error("bits must be 1..=16 (got {0})")]
+    Bits(u32),
+    /// The black level (DN) is not below the largest output value `2^bits - 1`.
+    #[error("black_level_dn must be below the maximum DN {max_dn} (got {black_level_dn})")]
+    BlackLevel {
+        /// `2^bits - 1`, DN.
+        max_dn: f64,
+        /// The black level, DN.
+        black_level_dn: f64,
+    },
+    /// The hot, dead and stuck pixel rates are not each in [0, 1] with a sum of at most 1.
+    #[error("defect rates must be in [0, 1] and sum to <= 1 (got {0:?})")]
+    DefectRates([f64; 3]),
+}
+
 /// Every parameter of the simulated sensor, with units.
 ///
 /// The ISO scales the analog gain: `K(iso) = conversion_gain_dn_per_e * iso / base_iso`, with
@@ -107,18 +141,18 @@ impl SensorParams {
 
     /// Checks every parameter; `Err` names the first invalid one. Rates are in [0, 1] and sum
     /// to at most 1; the black level lies in [0, 2^bits - 1).
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), InvalidSensorParams> {
         let finite_ge0 = |v: f64| v.is_finite() && v >= 0.0;
         let positive = |v: f64| v.is_finite() && v > 0.0;
         if !positive(self.pixel_pitch_um) {
-            return Err(format!("pixel_pitch_um must be > 0 (got {})", self.pixel_pitch_um));
+            return Err(InvalidSensorParams::PixelPitch(self.pixel_pitch_um));
         }
         if let Some(q) = self
             .quantum_efficiency
             .iter()
             .find(|q| !(q.is_finite() && (0.0..=1.0).contains(*q)))
         {
-            return Err(format!("quantum_efficiency must be in [0, 1] (got {q})"));
+            return Err(InvalidSensorParams::QuantumEfficiency(*q));
         }
         let checks = [
             ("full_well_e", self.full_well_e, positive(self.full_well_e)),
@@ -145,24 +179,21 @@ impl SensorParams {
             ("base_iso", self.base_iso, positive(self.base_iso)),
             ("black_level_dn", self.black_level_dn, finite_ge0(self.black_level_dn)),
         ];
-        if let Some((name, v, _)) = checks.iter().find(|c| !c.2) {
-            return Err(format!("{name} is out of range (got {v})"));
+        if let Some(&(name, value, _)) = checks.iter().find(|c| !c.2) {
+            return Err(InvalidSensorParams::OutOfRange { name, value });
         }
         if !(1..=16).contains(&self.bits) {
-            return Err(format!("bits must be 1..=16 (got {})", self.bits));
+            return Err(InvalidSensorParams::Bits(self.bits));
         }
         if self.black_level_dn >= self.max_dn() {
-            return Err(format!(
-                "black_level_dn must be below the maximum DN {} (got {})",
-                self.max_dn(),
-                self.black_level_dn
-            ));
+            return Err(InvalidSensorParams::BlackLevel {
+                max_dn: self.max_dn(),
+                black_level_dn: self.black_level_dn,
+            });
         }
         let rates = [self.hot_pixel_rate, self.dead_pixel_rate, self.stuck_pixel_rate];
         if rates.iter().any(|r| !(r.is_finite() && (0.0..=1.0).contains(r))) || rates.iter().sum::<f64>() > 1.0 {
-            return Err(format!(
-                "defect rates must be in [0, 1] and sum to <= 1 (got {rates:?})"
-            ));
+            return Err(InvalidSensorParams::DefectRates(rates));
         }
         Ok(())
     }

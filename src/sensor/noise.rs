@@ -20,7 +20,7 @@
 //!    clipped again), salt and pepper (a fraction `rate` of pixels, half to 0 and half to the
 //!    maximum), impulse noise (a fraction `rate` of pixels to a value uniform over the range).
 //!
-//! Randomness is counter-based ([`crate::sampler::mix64`]): temporal noise and injectors derive
+//! Randomness is counter-based ([`RandomStream::sensor`]): temporal noise and injectors derive
 //! from (seed, frame index, pixel, stream), the fixed patterns from (sensor seed, pixel,
 //! stream) only, each stage from its own stream, so a frame is bit-identical for any thread
 //! count and the fixed pattern is the same in every frame. Pixels are row-major indices.
@@ -31,7 +31,7 @@
 //! ("The transformed rejection method for generating Poisson random variables", Insurance:
 //! Mathematics and Economics 12, 1993), which is exact and valid for means >= 10, above.
 
-use crate::sampler::mix64;
+use crate::random::RandomStream;
 use crate::sensor::model::SensorParams;
 use rayon::prelude::*;
 
@@ -59,122 +59,7 @@ pub struct Injectors {
     pub impulse_rate: f64,
 }
 
-/// Means below this are sampled by inversion, at and above it by PTRS.
-pub const POISSON_INVERSION_MAX_MEAN: f64 = 10.0;
-
-/// A counter-based random stream: the `i`-th value is `mix64(key + i * golden ratio)`.
-#[derive(Clone, Copy, Debug)]
-pub struct NoiseRng {
-    key: u64,
-    counter: u64,
-}
-
-const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
-
-impl NoiseRng {
-    /// The stream with key `key` (use [`NoiseRng::from_parts`] to build keys).
-    pub fn new(key: u64) -> Self {
-        Self { key, counter: 0 }
-    }
-
-    /// The stream of (`a`, `b`, `c`, `stream`), e.g. (seed, frame, pixel, stage).
-    pub fn from_parts(a: u64, b: u64, c: u64, stream: u64) -> Self {
-        let k = mix64(mix64(mix64(a ^ 0x243f_6a88_85a3_08d3).wrapping_add(b)).wrapping_add(c));
-        Self::new(mix64(k ^ stream.wrapping_add(1).wrapping_mul(0xd1b5_4a32_d192_ed03)))
-    }
-
-    /// The next 64 random bits.
-    #[inline]
-    pub fn next_u64(&mut self) -> u64 {
-        let h = mix64(self.key.wrapping_add(self.counter.wrapping_mul(GOLDEN)));
-        self.counter += 1;
-        h
-    }
-
-    /// A uniform number in [0, 1) with 53 bits of resolution.
-    #[inline]
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// A standard normal number (Box-Muller from two uniforms).
-    #[inline]
-    pub fn gaussian(&mut self) -> f64 {
-        let u1 = 1.0 - self.uniform(); // (0, 1]
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-
-    /// A Poisson variate of mean `mean` (an integer, as `f64`); 0 for a mean <= 0 or NaN, and
-    /// the mean itself when it is infinite.
-    pub fn poisson(&mut self, mean: f64) -> f64 {
-        if mean.is_nan() || mean <= 0.0 {
-            0.0
-        } else if !mean.is_finite() {
-            mean
-        } else if mean < POISSON_INVERSION_MAX_MEAN {
-            self.poisson_inversion(mean)
-        } else {
-            self.poisson_ptrs(mean)
-        }
-    }
-
-    /// Inversion by sequential search: the smallest k with `F(k) >= u`.
-    fn poisson_inversion(&mut self, mean: f64) -> f64 {
-        let u = self.uniform();
-        let mut k = 0u32;
-        let mut p = (-mean).exp();
-        let mut cdf = p;
-        while u > cdf {
-            k += 1;
-            p *= mean / k as f64;
-            if p == 0.0 {
-                break; // the rounding of the CDF sum left u above it: the far tail, prob < 1e-15
-            }
-            cdf += p;
-        }
-        k as f64
-    }
-
-    /// Hörmann's PTRS (transformed rejection with squeeze), for `mean >= 10`.
-    fn poisson_ptrs(&mut self, mean: f64) -> f64 {
-        let slam = mean.sqrt();
-        let loglam = mean.ln();
-        let b = 0.931 + 2.53 * slam;
-        let a = -0.059 + 0.02483 * b;
-        let inv_alpha = 1.1239 + 1.1328 / (b - 3.4);
-        let v_r = 0.9277 - 3.6224 / (b - 2.0);
-        loop {
-            let u = self.uniform() - 0.5;
-            let v = self.uniform();
-            let us = 0.5 - u.abs();
-            let k = ((2.0 * a / us + b) * u + mean + 0.43).floor();
-            if us >= 0.07 && v <= v_r {
-                return k;
-            }
-            if k < 0.0 || (us < 0.013 && v > us) {
-                continue;
-            }
-            if v.ln() + inv_alpha.ln() - (a / (us * us) + b).ln() <= -mean + k * loglam - ln_factorial(k) {
-                return k;
-            }
-        }
-    }
-}
-
-/// `ln k!` for a non-negative integer `k` (as `f64`): exact summation below 10, Stirling's
-/// series for `ln Gamma(k + 1)` to the `x^-7` term above (error < 1e-12).
-fn ln_factorial(k: f64) -> f64 {
-    if k < 10.0 {
-        (2..=k as u32).map(|i| (i as f64).ln()).sum()
-    } else {
-        let x = k + 1.0;
-        let x2 = x * x;
-        (x - 0.5) * x.ln() - x
-            + 0.5 * (std::f64::consts::TAU).ln()
-            + (1.0 / 12.0 - (1.0 / 360.0 - (1.0 / 1260.0 - 1.0 / (1680.0 * x2)) / x2) / x2) / x
-    }
-}
+pub use crate::sensor::poisson::{POISSON_INVERSION_MAX_MEAN, poisson};
 
 // Streams of the temporal key (seed, frame, pixel).
 const STREAM_SHOT: u64 = 0;
@@ -271,12 +156,12 @@ impl<'a> Context<'a> {
         }
     }
 
-    fn temporal(&self, pixel: u64, stream: u64) -> NoiseRng {
-        NoiseRng::from_parts(self.seed, self.frame, pixel, stream)
+    fn temporal(&self, pixel: u64, stream: u64) -> RandomStream {
+        RandomStream::sensor(self.seed, self.frame, pixel, stream)
     }
 
-    fn fixed(&self, pixel: u64, stream: u64) -> NoiseRng {
-        NoiseRng::from_parts(self.p.sensor_seed ^ FIXED_SALT, u64::MAX, pixel, stream)
+    fn fixed(&self, pixel: u64, stream: u64) -> RandomStream {
+        RandomStream::sensor(self.p.sensor_seed ^ FIXED_SALT, u64::MAX, pixel, stream)
     }
 
     fn pixel(&self, i: usize, photons: f64, channel: usize) -> (u16, f32) {
@@ -290,27 +175,27 @@ impl<'a> Context<'a> {
         // 1-2: photo- and dark electrons.
         let (photo_e, dark_e) = if p.temporal_noise {
             (
-                self.temporal(pix, STREAM_SHOT).poisson(mean_photo_e),
-                self.temporal(pix, STREAM_DARK).poisson(self.dark_e),
+                poisson(&mut self.temporal(pix, STREAM_SHOT), mean_photo_e),
+                poisson(&mut self.temporal(pix, STREAM_DARK), self.dark_e),
             )
         } else {
             (mean_photo_e, self.dark_e)
         };
         // 3: fixed patterns.
         let gain = if p.prnu > 0.0 {
-            (1.0 + p.prnu * self.fixed(pix, FIXED_PRNU).gaussian()).max(0.0)
+            (1.0 + p.prnu * self.fixed(pix, FIXED_PRNU).normal()).max(0.0)
         } else {
             1.0
         };
         let offset = if p.dsnu_e > 0.0 {
-            p.dsnu_e * self.fixed(pix, FIXED_DSNU).gaussian()
+            p.dsnu_e * self.fixed(pix, FIXED_DSNU).normal()
         } else {
             0.0
         };
         // 4: full well; 5: read noise.
         let mut e = (photo_e * gain + dark_e + offset).min(p.full_well_e);
         if p.temporal_noise && p.read_noise_e > 0.0 {
-            e += p.read_noise_e * self.temporal(pix, STREAM_READ).gaussian();
+            e += p.read_noise_e * self.temporal(pix, STREAM_READ).normal();
         }
         // 6-7: gain, offset, ADC.
         let mut dn = (self.k * e + p.black_level_dn).round().clamp(0.0, self.max_dn);
@@ -318,7 +203,7 @@ impl<'a> Context<'a> {
         let defect_rate = p.hot_pixel_rate + p.dead_pixel_rate + p.stuck_pixel_rate;
         if defect_rate > 0.0 {
             let mut rng = self.fixed(pix, FIXED_DEFECT);
-            let u = rng.uniform();
+            let u = rng.next_f64();
             if u < p.hot_pixel_rate {
                 dn = self.max_dn;
             } else if u < p.hot_pixel_rate + p.dead_pixel_rate {
@@ -329,11 +214,11 @@ impl<'a> Context<'a> {
         }
         // 9: injectors.
         if self.inj.gaussian_sigma_dn > 0.0 {
-            let g = self.temporal(pix, STREAM_GAUSSIAN).gaussian();
+            let g = self.temporal(pix, STREAM_GAUSSIAN).normal();
             dn = (dn + self.inj.gaussian_sigma_dn * g).round().clamp(0.0, self.max_dn);
         }
         if self.inj.salt_pepper_rate > 0.0 {
-            let u = self.temporal(pix, STREAM_SALT_PEPPER).uniform();
+            let u = self.temporal(pix, STREAM_SALT_PEPPER).next_f64();
             if u < self.inj.salt_pepper_rate {
                 dn = if u < 0.5 * self.inj.salt_pepper_rate {
                     0.0
@@ -344,7 +229,7 @@ impl<'a> Context<'a> {
         }
         if self.inj.impulse_rate > 0.0 {
             let mut rng = self.temporal(pix, STREAM_IMPULSE);
-            if rng.uniform() < self.inj.impulse_rate {
+            if rng.next_f64() < self.inj.impulse_rate {
                 dn = self.uniform_dn(&mut rng);
             }
         }
@@ -352,7 +237,7 @@ impl<'a> Context<'a> {
     }
 
     /// A value uniform over `0 ..= max_dn`.
-    fn uniform_dn(&self, rng: &mut NoiseRng) -> f64 {
-        (rng.uniform() * (self.max_dn + 1.0)).floor().min(self.max_dn)
+    fn uniform_dn(&self, rng: &mut RandomStream) -> f64 {
+        (rng.next_f64() * (self.max_dn + 1.0)).floor().min(self.max_dn)
     }
 }

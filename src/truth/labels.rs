@@ -22,18 +22,19 @@
 //! found by fixed-point iteration; planar homographies are then not given (a rolling-shutter
 //! image of a moving plane is not a homography of it).
 //!
-//! Keypoints are the mesh's corners ([`features`]: box and polygon corners) plus the points
-//! the scene file lists, in that order. A keypoint is *visible* when it projects into the
+//! Keypoints are the mesh's corners ([`features`](super::features): box and polygon
+//! corners) plus the points the scene file lists, in that order. A keypoint is *visible* when it projects into the
 //! image and a ray from the centre of projection reaches it with nothing in between (a
 //! relative 1e-4 short of the point, for the point's own surface).
 
 use crate::camera::Camera;
+use crate::geometry::Homography;
 use crate::integrator::truth::{Truth, occluded_from_camera};
 use crate::integrator::world::World;
 use crate::math::{Vec2, Vec3};
 use crate::scene::Scene;
 use crate::truth::features::{FeatureOptions, mesh_features};
-use crate::truth::homography::{AffineMotion, PinholeView, fit_plane, plane_homography};
+use crate::truth::homography::{AffineMotion, PinholeView, fit_plane, plane_homography_map};
 use crate::truth::lines::visible_segments;
 use glam::{DMat3, DVec3};
 use serde::{Deserialize, Serialize};
@@ -147,10 +148,10 @@ pub struct ObjectTruth {
     /// Visible parts of the sharp edges, `[[u0, v0], [u1, v1]]` pixels.
     pub lines: Vec<[[f32; 2]; 2]>,
     /// For a planar object: the homography taking its pixels in this frame to the next
-    /// frame's (row-major, `H[2][2] = 1`); valid without lens distortion.
-    pub homography_to_next: Option<[[f64; 3]; 3]>,
+    /// frame's (written row-major, `H[2][2] = 1`); valid without lens distortion.
+    pub homography_to_next: Option<Homography>,
     /// The same to the previous frame.
-    pub homography_to_prev: Option<[[f64; 3]; 3]>,
+    pub homography_to_prev: Option<Homography>,
 }
 
 /// Object-to-world transform of instance `i` at `time_s` (identity when static).
@@ -186,7 +187,7 @@ fn homography(
     i: usize,
     ta: f64,
     tb: f64,
-) -> Option<[[f64; 3]; 3]> {
+) -> Option<Homography> {
     let (n_obj, d_obj) = features.plane[i]?;
     let (ma, mb) = (object_transform(scene, i, ta), object_transform(scene, i, tb));
     let (ma, mb) = (ma.matrix.as_dmat4(), mb.matrix.as_dmat4());
@@ -195,8 +196,13 @@ fn homography(
     let n = (la.inverse().transpose() * n_obj).normalize();
     let d = n.dot(ma.transform_point3(n_obj * d_obj));
     let motion = AffineMotion::between(la, ma.w_axis.truncate(), DMat3::from_mat4(mb), mb.w_axis.truncate())?;
-    let h = plane_homography(&view_at(camera, ta), &view_at(camera, tb), n, d, &motion);
-    Some([h.row(0).to_array(), h.row(1).to_array(), h.row(2).to_array()])
+    Some(plane_homography_map(
+        &view_at(camera, ta),
+        &view_at(camera, tb),
+        n,
+        d,
+        &motion,
+    ))
 }
 
 /// Where the point `local` of instance `i` (in the space its triangles are stored in) appears

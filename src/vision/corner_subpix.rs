@@ -13,6 +13,8 @@
 //! **Borders**: the window samples the image bilinearly with edge pixels replicated outside
 //! (OpenCV's `getRectSubPix`).
 
+use glam::Vec2;
+
 use super::gray::GrayImage;
 
 /// Options of [`corner_subpix`].
@@ -37,17 +39,17 @@ impl Default for CornerSubPixOptions {
     }
 }
 
-/// Refines a corner from `start` `(x, y)` (pixels, centres at integers): iterates
+/// Refines a corner from `start` (pixels, centres at integers): iterates
 /// `q <- argmin sum_p w(p) (g(p) . (p - q))^2` over the `(2 h + 1)^2` grid `p = q + (i, j)`,
 /// with `g` the central-difference gradient of the image sampled bilinearly on that grid and
 /// OpenCV's weights `w = exp(-(i^2 + j^2) / h^2)`, until an update is below `epsilon_px` or
 /// `max_iterations` pass. Returns `start` unchanged where the window is flat (singular system),
 /// anything is NaN, or the estimate wanders more than `h` away (as OpenCV).
-pub fn corner_subpix(image: &GrayImage, start: (f32, f32), options: &CornerSubPixOptions) -> (f32, f32) {
+pub fn corner_subpix(image: &GrayImage, start: Vec2, options: &CornerSubPixOptions) -> Vec2 {
     if image.width == 0
         || image.height == 0
         || options.half_window_px == 0
-        || !(start.0.is_finite() && start.1.is_finite())
+        || !(start.x.is_finite() && start.y.is_finite())
     {
         return start;
     }
@@ -56,7 +58,7 @@ pub fn corner_subpix(image: &GrayImage, start: (f32, f32), options: &CornerSubPi
     let inv_n2 = 1.0 / (n * n) as f64;
     let weight: Vec<f64> = (-n..=n).map(|i| (-((i * i) as f64) * inv_n2).exp()).collect();
     let mut grid = vec![0.0f64; side * side];
-    let (mut qx, mut qy) = (start.0 as f64, start.1 as f64);
+    let (mut qx, mut qy) = (start.x as f64, start.y as f64);
     for _ in 0..options.max_iterations {
         // The image at q + (i, j), i, j in -n-1..=n+1: one fractional offset for the whole grid.
         let (x0, y0) = (qx.floor(), qy.floor());
@@ -101,20 +103,25 @@ pub fn corner_subpix(image: &GrayImage, start: (f32, f32), options: &CornerSubPi
             return start;
         }
         (qx, qy) = (qx + dx, qy + dy);
-        if (qx - start.0 as f64).abs().max((qy - start.1 as f64).abs()) > n as f64 {
+        if (qx - start.x as f64).abs().max((qy - start.y as f64).abs()) > n as f64 {
             return start;
         }
         if options.epsilon_px.is_nan() || dx.hypot(dy) < options.epsilon_px as f64 {
             break;
         }
     }
-    (qx as f32, qy as f32)
+    Vec2::new(qx as f32, qy as f32)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::vision::canny::tests::render;
+
+    /// [`corner_subpix`] on tuples, to keep the cases short.
+    fn subpix(image: &GrayImage, start: (f32, f32), options: &CornerSubPixOptions) -> (f32, f32) {
+        corner_subpix(image, Vec2::from(start), options).into()
+    }
 
     fn error(p: (f32, f32), truth: (f32, f32)) -> f32 {
         (p.0 - truth.0).hypot(p.1 - truth.1)
@@ -133,7 +140,7 @@ mod tests {
         let o = CornerSubPixOptions::default();
         let mut found = Vec::new();
         for start in [(22.0, 22.0), (19.0, 20.0), (18.5, 23.5), (21.0, 19.9)] {
-            let p = corner_subpix(&img, start, &o);
+            let p = subpix(&img, start, &o);
             assert!(error(p, (vx, vy)) < 0.08, "from {start:?}: {p:?}");
             found.push(p);
         }
@@ -151,7 +158,7 @@ mod tests {
             x > vx && y > vy && x < vx + 20.0 && y < vy + 20.0
         });
         let o = CornerSubPixOptions::default();
-        let p = corner_subpix(&img, (21.4, 21.7), &o);
+        let p = subpix(&img, (21.4, 21.7), &o);
         assert!(error(p, (vx, vy)) < 0.35, "{p:?}");
         let (cx, cy, half, (s, c)) = (32.3f32, 31.6f32, 15.0f32, 20f32.to_radians().sin_cos());
         let img = render(64, 64, 16, 0.2, 0.8, |x, y| {
@@ -163,7 +170,7 @@ mod tests {
             let to_centre = (cx - vertex.0, cy - vertex.1);
             let k = 1.5 / to_centre.0.hypot(to_centre.1);
             let start = (vertex.0 + k * to_centre.0, vertex.1 + k * to_centre.1);
-            let p = corner_subpix(&img, start, &o);
+            let p = subpix(&img, start, &o);
             assert!(error(p, vertex) < 0.35, "vertex {vertex:?}: {p:?}");
             assert!(error(p, vertex) < error(start, vertex), "no improvement at {vertex:?}");
         }
@@ -173,18 +180,18 @@ mod tests {
     fn degenerate_windows_and_odd_input_return_the_start() {
         let o = CornerSubPixOptions::default();
         let flat = GrayImage::from_fn(9, 9, |_, _| 0.5);
-        assert_eq!(corner_subpix(&flat, (4.0, 4.0), &o), (4.0, 4.0));
+        assert_eq!(subpix(&flat, (4.0, 4.0), &o), (4.0, 4.0));
         // A straight edge only: singular system (no unique point), so no move along it.
         let edge = GrayImage::from_fn(30, 30, |x, _| if x > 15 { 0.8 } else { 0.2 });
-        assert_eq!(corner_subpix(&edge, (15.0, 12.0), &o), (15.0, 12.0));
-        assert_eq!(corner_subpix(&GrayImage::new(0, 0), (1.0, 1.0), &o), (1.0, 1.0));
-        let nan = corner_subpix(&flat, (f32::NAN, 3.0), &o);
+        assert_eq!(subpix(&edge, (15.0, 12.0), &o), (15.0, 12.0));
+        assert_eq!(subpix(&GrayImage::new(0, 0), (1.0, 1.0), &o), (1.0, 1.0));
+        let nan = subpix(&flat, (f32::NAN, 3.0), &o);
         assert!(nan.0.is_nan() && nan.1 == 3.0);
         let zero = CornerSubPixOptions { half_window_px: 0, ..o };
-        assert_eq!(corner_subpix(&flat, (2.0, 3.0), &zero), (2.0, 3.0));
+        assert_eq!(subpix(&flat, (2.0, 3.0), &zero), (2.0, 3.0));
         let mut img = flat.clone();
         img.set(4, 4, f32::NAN);
-        assert_eq!(corner_subpix(&img, (4.0, 4.0), &o), (4.0, 4.0));
-        assert_eq!(corner_subpix(&flat, (1e30, -1e30), &o), (1e30, -1e30));
+        assert_eq!(subpix(&img, (4.0, 4.0), &o), (4.0, 4.0));
+        assert_eq!(subpix(&flat, (1e30, -1e30), &o), (1e30, -1e30));
     }
 }

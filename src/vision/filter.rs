@@ -122,40 +122,28 @@ pub fn correlate_separable(image: &GrayImage, row: &[f32], column: &[f32], borde
 const ROWS_PER_TASK: usize = 8;
 
 /// Correlates every row with the 1D kernel `k` (centred), reading outside through `border`.
-/// Each row is copied once into a padded scratch row; the kernel then runs as `k.len()`
-/// multiply-adds over contiguous slices, which the compiler vectorises.
+/// Each row is copied once into a padded scratch row (`RowPadding`); the kernel then runs as
+/// `k.len()` multiply-adds over contiguous slices, which the compiler vectorises.
 pub fn correlate_rows(image: &GrayImage, k: &[f32], border: Border) -> GrayImage {
     let (w, h) = (image.width, image.height);
     let mut out = GrayImage::new(w, h);
     if w == 0 || h == 0 {
         return out;
     }
-    let r = k.len() / 2;
-    let constant = if let Border::Constant(c) = border { c } else { 0.0 };
-    let left: Vec<Option<usize>> = (0..r).map(|i| border.index(i as isize - r as isize, w)).collect();
-    let right: Vec<Option<usize>> = (0..r).map(|i| border.index((w + i) as isize, w)).collect();
+    let pad = RowPadding::new(w, k.len() / 2, border);
     out.data
         .par_chunks_mut(w * ROWS_PER_TASK)
         .zip(image.data.par_chunks(w * ROWS_PER_TASK))
-        .for_each_init(
-            || vec![0.0f32; w + 2 * r],
-            |buf, (out_rows, src_rows)| {
-                for (o, src) in out_rows.chunks_exact_mut(w).zip(src_rows.chunks_exact(w)) {
-                    buf[r..r + w].copy_from_slice(src);
-                    for (i, c) in left.iter().enumerate() {
-                        buf[i] = c.map_or(constant, |c| src[c]);
-                    }
-                    for (i, c) in right.iter().enumerate() {
-                        buf[r + w + i] = c.map_or(constant, |c| src[c]);
-                    }
-                    for (j, &kj) in k.iter().enumerate() {
-                        for (o, s) in o.iter_mut().zip(&buf[j..j + w]) {
-                            *o += kj * s;
-                        }
+        .for_each_init(Vec::new, |buf, (out_rows, src_rows)| {
+            for (o, src) in out_rows.chunks_exact_mut(w).zip(src_rows.chunks_exact(w)) {
+                pad.fill(src, buf);
+                for (j, &kj) in k.iter().enumerate() {
+                    for (o, s) in o.iter_mut().zip(&buf[j..j + w]) {
+                        *o += kj * s;
                     }
                 }
-            },
-        );
+            }
+        });
     out
 }
 
@@ -192,6 +180,165 @@ pub fn correlate_columns(image: &GrayImage, k: &[f32], border: Border) -> GrayIm
             }
         });
     out
+}
+
+// ---- Half-kernel separable passes (symmetric and antisymmetric 1D kernels) ----
+//
+// The derivative-of-Gaussian gradient (Canny's) filters with a symmetric smoothing kernel and
+// an antisymmetric derivative kernel; summing the mirrored pair before the multiply halves the
+// work and keeps the exact antisymmetry of the derivative. Same border handling as the general
+// passes above.
+
+/// A borrowed row-major plane (an image or a scratch buffer), the input of the half-kernel
+/// passes.
+pub(crate) struct Plane<'a> {
+    /// Width, pixels.
+    pub(crate) width: usize,
+    /// Height, pixels.
+    pub(crate) height: usize,
+    /// `width * height` values, row-major.
+    pub(crate) data: &'a [f32],
+}
+
+impl<'a> Plane<'a> {
+    /// The plane of an image.
+    pub(crate) fn of(image: &'a GrayImage) -> Self {
+        Self {
+            width: image.width,
+            height: image.height,
+            data: &image.data,
+        }
+    }
+
+    fn row(&self, y: usize) -> &'a [f32] {
+        &self.data[y * self.width..(y + 1) * self.width]
+    }
+
+    /// Row `y` (any integer, read through `border`), or `None` where a constant border reads
+    /// the constant.
+    fn border_row(&self, y: isize, border: Border) -> Option<&'a [f32]> {
+        border.index(y, self.height).map(|y| self.row(y))
+    }
+}
+
+/// How a row of width `w` is padded by `pad` pixels each side through a [`Border`]: the
+/// source column of each padding pixel, or `None` for the constant. Shared by every row pass.
+struct RowPadding {
+    left: Vec<Option<usize>>,
+    right: Vec<Option<usize>>,
+    constant: f32,
+}
+
+impl RowPadding {
+    fn new(w: usize, pad: usize, border: Border) -> Self {
+        Self {
+            left: (0..pad).map(|i| border.index(i as isize - pad as isize, w)).collect(),
+            right: (0..pad).map(|i| border.index((w + i) as isize, w)).collect(),
+            constant: constant_of(border),
+        }
+    }
+
+    /// Writes `left padding, row, right padding` into `buf` (cleared first).
+    fn fill(&self, row: &[f32], buf: &mut Vec<f32>) {
+        let c = self.constant;
+        buf.clear();
+        buf.extend(self.left.iter().map(|i| i.map_or(c, |i| row[i])));
+        buf.extend_from_slice(row);
+        buf.extend(self.right.iter().map(|i| i.map_or(c, |i| row[i])));
+    }
+}
+
+fn constant_of(border: Border) -> f32 {
+    match border {
+        Border::Constant(c) => c,
+        _ => 0.0,
+    }
+}
+
+/// Column pass of an even (symmetric) kernel given by its half `half = [k0, k1, .., kr]`
+/// (`k[-j] = k[j]`): `out[y] = k0 src[y] + sum_j kj (src[y + j] + src[y - j])`, each pair summed
+/// before the multiply, reading outside through `border`. Every pixel of `out` is written.
+pub(crate) fn correlate_columns_even_into(src: &Plane, half: &[f32], border: Border, out: &mut [f32]) {
+    let c = constant_of(border);
+    out.par_chunks_mut(src.width).enumerate().for_each(|(y, o)| {
+        o.iter_mut().zip(src.row(y)).for_each(|(o, v)| *o = half[0] * v);
+        let y = y as isize;
+        for (k, &g) in half.iter().enumerate().skip(1) {
+            let k = k as isize;
+            match (src.border_row(y + k, border), src.border_row(y - k, border)) {
+                (Some(a), Some(b)) => o
+                    .iter_mut()
+                    .zip(a.iter().zip(b))
+                    .for_each(|(o, (a, b))| *o += g * (a + b)),
+                (Some(a), None) | (None, Some(a)) => o.iter_mut().zip(a).for_each(|(o, a)| *o += g * (a + c)),
+                (None, None) => o.iter_mut().for_each(|o| *o += g * (c + c)),
+            }
+        }
+    });
+}
+
+/// Column pass of an odd (antisymmetric) kernel given by its half `deriv = [k1, .., kr]`
+/// (`k[-j] = -k[j]`, `k0 = 0`): `out[y] = sum_j kj (src[y + j] - src[y - j])`, reading outside
+/// through `border`. Every pixel of `out` is written.
+pub(crate) fn correlate_columns_odd_into(src: &Plane, deriv: &[f32], border: Border, out: &mut [f32]) {
+    let c = constant_of(border);
+    out.par_chunks_mut(src.width).enumerate().for_each(|(y, o)| {
+        o.fill(0.0);
+        let y = y as isize;
+        for (k, &d) in deriv.iter().enumerate() {
+            let k = k as isize + 1;
+            match (src.border_row(y + k, border), src.border_row(y - k, border)) {
+                (Some(a), Some(b)) => o
+                    .iter_mut()
+                    .zip(a.iter().zip(b))
+                    .for_each(|(o, (a, b))| *o += d * (a - b)),
+                (Some(a), None) => o.iter_mut().zip(a).for_each(|(o, a)| *o += d * (a - c)),
+                (None, Some(b)) => o.iter_mut().zip(b).for_each(|(o, b)| *o += d * (c - b)),
+                (None, None) => {}
+            }
+        }
+    });
+}
+
+/// Runs `f(padded_row, out_row)` on every row, the input row padded by `pad` pixels each side
+/// through `border` ([`RowPadding`]), a buffer reused per worker.
+fn with_padded_rows(src: &Plane, pad: usize, border: Border, out: &mut [f32], f: impl Fn(&[f32], &mut [f32]) + Sync) {
+    let padding = RowPadding::new(src.width, pad, border);
+    out.par_chunks_mut(src.width)
+        .enumerate()
+        .for_each_init(Vec::new, |padded: &mut Vec<f32>, (y, o)| {
+            padding.fill(src.row(y), padded);
+            f(padded, o);
+        });
+}
+
+/// Row pass of an even kernel given by its half (see [`correlate_columns_even_into`]).
+pub(crate) fn correlate_rows_even_into(src: &Plane, half: &[f32], border: Border, out: &mut [f32]) {
+    let (w, r) = (src.width, half.len() - 1);
+    with_padded_rows(src, r, border, out, |p, o| {
+        o.iter_mut().zip(&p[r..r + w]).for_each(|(o, v)| *o = half[0] * v);
+        for (k, &g) in half.iter().enumerate().skip(1) {
+            let (a, b) = (&p[r + k..r + k + w], &p[r - k..r - k + w]);
+            o.iter_mut()
+                .zip(a.iter().zip(b))
+                .for_each(|(o, (a, b))| *o += g * (a + b));
+        }
+    })
+}
+
+/// Row pass of an odd kernel given by its half (see [`correlate_columns_odd_into`]).
+pub(crate) fn correlate_rows_odd_into(src: &Plane, deriv: &[f32], border: Border, out: &mut [f32]) {
+    let (w, r) = (src.width, deriv.len());
+    with_padded_rows(src, r, border, out, |p, o| {
+        o.fill(0.0);
+        for (k, &d) in deriv.iter().enumerate() {
+            let k = k + 1;
+            let (a, b) = (&p[r + k..r + k + w], &p[r - k..r - k + w]);
+            o.iter_mut()
+                .zip(a.iter().zip(b))
+                .for_each(|(o, (a, b))| *o += d * (a - b));
+        }
+    })
 }
 
 /// The kernel radius camsim uses for a Gaussian of standard deviation `sigma_px`:
@@ -309,20 +456,14 @@ impl PaddedRows {
     fn new(image: &GrayImage, pad: usize, border: Border) -> Self {
         let (w, h) = (image.width, image.height);
         let stride = w + 2 * pad;
-        let columns: Vec<Option<usize>> = (0..stride)
-            .map(|i| border.index(i as isize - pad as isize, w))
-            .collect();
-        let constant = match border {
-            Border::Constant(c) => c,
-            _ => 0.0,
-        };
+        let padding = RowPadding::new(w, pad, border);
         let mut data = vec![0.0; stride * h];
-        data.par_chunks_mut(stride).enumerate().for_each(|(y, out)| {
-            let src = image.row(y);
-            for (o, c) in out.iter_mut().zip(&columns) {
-                *o = c.map_or(constant, |c| src[c]);
-            }
-        });
+        data.par_chunks_mut(stride)
+            .enumerate()
+            .for_each_init(Vec::new, |buf, (y, out)| {
+                padding.fill(image.row(y), buf);
+                out.copy_from_slice(buf);
+            });
         Self {
             width: stride,
             height: h,
@@ -339,192 +480,5 @@ impl PaddedRows {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn literal(w: usize, rows: &[f32]) -> GrayImage {
-        GrayImage::from_vec(w, rows.len() / w, rows.to_vec())
-    }
-
-    #[test]
-    fn correlation_and_convolution_of_an_impulse_by_hand() {
-        // An impulse correlated with a kernel gives the kernel rotated by 180 degrees;
-        // convolved, the kernel itself (the definitions of section 2.1).
-        let mut img = GrayImage::new(5, 5);
-        img.set(2, 2, 1.0);
-        let k = Kernel::from_rows(&[&[1.0, 2.0, 3.0], &[4.0, 5.0, 6.0], &[7.0, 8.0, 9.0]]);
-        let c = correlate(&img, &k, Border::Constant(0.0));
-        let v = convolve(&img, &k, Border::Constant(0.0));
-        for (ky, kx) in (0..3).flat_map(|a| (0..3).map(move |b| (a, b))) {
-            assert_eq!(v.get(1 + kx, 1 + ky), k.data[ky * 3 + kx]);
-            assert_eq!(c.get(1 + kx, 1 + ky), k.data[(2 - ky) * 3 + (2 - kx)]);
-        }
-    }
-
-    #[test]
-    fn box_filter_of_a_literal_image_with_reflect_101() {
-        // Row [0, 3, 6, 9] reflected-101 is [3 | 0 3 6 9 | 6]: 3-tap means [2, 3, 6, 7].
-        let img = literal(4, &[0.0, 3.0, 6.0, 9.0]);
-        let row = correlate(&img, &Kernel::from_rows(&[&[1.0 / 3.0; 3]]), Border::Reflect101);
-        for (a, b) in row.data.iter().zip([2.0, 3.0, 6.0, 7.0]) {
-            assert!((a - b).abs() < 1e-6, "{a} vs {b}");
-        }
-        // A 3x3 box on a 3x3 literal with replicate: the centre is the plain mean.
-        let img = literal(3, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
-        let b = box_filter(&img, 1, Border::Replicate);
-        assert!((b.get(1, 1) - 5.0).abs() < 1e-6);
-        // Corner (0, 0) with replicate sees [[1,1,2],[1,1,2],[4,4,5]]: mean 21/9.
-        assert!((b.get(0, 0) - 21.0 / 9.0).abs() < 1e-6);
-    }
-
-    #[test]
-    fn sobel_of_a_ramp_is_eight_times_the_slope() {
-        let img = GrayImage::from_fn(6, 5, |x, y| 0.5 * x as f32 + 0.25 * y as f32);
-        let (gx, gy) = sobel(&img, Border::Reflect101);
-        assert!((gx.get(2, 2) - 4.0).abs() < 1e-5);
-        assert!((gy.get(2, 2) - 2.0).abs() < 1e-5);
-        let (cx, cy) = gradient_central(&img, Border::Reflect101);
-        assert!((cx.get(3, 2) - 0.5).abs() < 1e-6 && (cy.get(3, 2) - 0.25).abs() < 1e-6);
-        let (m, o) = magnitude_orientation(&cx, &cy);
-        assert!((m.get(3, 2) - 0.5f32.hypot(0.25)).abs() < 1e-6);
-        assert!((o.get(3, 2) - 0.25f32.atan2(0.5)).abs() < 1e-6);
-    }
-
-    #[test]
-    fn separable_gaussian_equals_the_full_2d_gaussian() {
-        let img = GrayImage::from_fn(23, 19, |x, y| ((x * 7 + y * 13) % 11) as f32 / 10.0);
-        let k = gaussian_kernel(1.7, gaussian_radius(1.7));
-        let full = correlate(&img, &Kernel::outer(&k, &k), Border::Reflect101);
-        let sep = gaussian_blur(&img, 1.7, Border::Reflect101);
-        let worst = full
-            .data
-            .iter()
-            .zip(&sep.data)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f32::max);
-        assert!(worst < 1e-5, "separable vs 2D: {worst}");
-    }
-
-    #[test]
-    fn one_pass_sobel_equals_the_two_kernels_for_every_border_mode() {
-        let img = GrayImage::from_fn(7, 5, |x, y| ((x * 5 + y * 3) % 7) as f32 + 0.1 * (x * y) as f32);
-        let kx = Kernel::from_rows(&[&[-1.0, 0.0, 1.0], &[-2.0, 0.0, 2.0], &[-1.0, 0.0, 1.0]]);
-        let ky = Kernel::from_rows(&[&[-1.0, -2.0, -1.0], &[0.0, 0.0, 0.0], &[1.0, 2.0, 1.0]]);
-        for border in [
-            Border::Reflect101,
-            Border::Reflect,
-            Border::Replicate,
-            Border::Wrap,
-            Border::Constant(0.7),
-        ] {
-            let (gx, gy) = sobel(&img, border);
-            let (ex, ey) = (correlate(&img, &kx, border), correlate(&img, &ky, border));
-            for (a, b) in gx.data.iter().zip(&ex.data).chain(gy.data.iter().zip(&ey.data)) {
-                assert!((a - b).abs() < 1e-4, "{border:?}: {a} vs {b}");
-            }
-        }
-    }
-
-    #[test]
-    fn separable_passes_equal_the_2d_correlation_for_every_border_mode() {
-        // An asymmetric kernel wider than the image's height, so the columns read far outside.
-        let img = GrayImage::from_fn(9, 4, |x, y| ((x * 5 + y * 3) % 7) as f32 - 2.0);
-        let (row, column) = ([0.5, -1.0, 2.0, 0.25, 1.5], [1.0, 0.0, -2.0, 3.0, 0.5, 0.0, 1.0]);
-        for border in [
-            Border::Reflect101,
-            Border::Reflect,
-            Border::Replicate,
-            Border::Wrap,
-            Border::Constant(0.7),
-        ] {
-            let full = correlate(&img, &Kernel::outer(&column, &row), border);
-            let sep = correlate_separable(&img, &row, &column, border);
-            for (a, b) in full.data.iter().zip(&sep.data) {
-                assert!((a - b).abs() < 1e-4, "{border:?}: {a} vs {b}");
-            }
-        }
-    }
-
-    #[test]
-    fn gaussian_of_sigma_twice_is_one_gaussian_of_sigma_sqrt_2() {
-        // The course's property (definition 2.6), on an impulse, whose blur is the kernel
-        // itself. Both sides use kernels cut at ceil(3 sigma) and renormalised, which drops up
-        // to 0.27 % of each axis's mass and reshapes the result by up to 0.33 % of its peak
-        // (computed for sigma = 1 ... 3): the bound is 0.5 % of the peak.
-        for sigma in [1.0f32, 2.0, 3.0] {
-            let mut impulse = GrayImage::new(61, 61);
-            impulse.set(30, 30, 1.0);
-            let twice = gaussian_blur(
-                &gaussian_blur(&impulse, sigma, Border::Constant(0.0)),
-                sigma,
-                Border::Constant(0.0),
-            );
-            let once = gaussian_blur(&impulse, sigma * std::f32::consts::SQRT_2, Border::Constant(0.0));
-            let peak = once.get(30, 30);
-            let worst = twice
-                .data
-                .iter()
-                .zip(&once.data)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f32::max);
-            assert!(worst <= 0.005 * peak, "sigma {sigma}: {worst} vs peak {peak}");
-            // The variance adds: 2 sigma^2 (less the truncation's 2.7 %) along each axis.
-            let var: f32 = (0..61)
-                .map(|x| twice.get(x, 30) * (x as f32 - 30.0).powi(2))
-                .sum::<f32>()
-                / (0..61).map(|x| twice.get(x, 30)).sum::<f32>();
-            assert!(
-                (var / (2.0 * sigma * sigma) - 1.0).abs() < 0.03,
-                "sigma {sigma}: variance {var}"
-            );
-        }
-    }
-
-    #[test]
-    fn linear_filters_are_linear_and_shift_invariant() {
-        let f1 = GrayImage::from_fn(20, 16, |x, y| ((x * 7 + y * 3) % 11) as f32 / 10.0);
-        let f2 = GrayImage::from_fn(20, 16, |x, y| ((x * x + 5 * y) % 13) as f32 / 12.0);
-        let k = Kernel::from_rows(&[&[0.5, -1.0, 0.25], &[2.0, 0.0, -0.5], &[0.1, 0.3, 1.0]]);
-        let (a, b) = (0.7f32, -1.3f32);
-        let combo = GrayImage::from_vec(
-            20,
-            16,
-            f1.data.iter().zip(&f2.data).map(|(p, q)| a * p + b * q).collect(),
-        );
-        for border in [Border::Reflect101, Border::Wrap, Border::Constant(0.0)] {
-            let lhs = correlate(&combo, &k, border);
-            let (g1, g2) = (correlate(&f1, &k, border), correlate(&f2, &k, border));
-            for ((l, p), q) in lhs.data.iter().zip(&g1.data).zip(&g2.data) {
-                assert!((l - (a * p + b * q)).abs() < 1e-5, "{border:?}: linearity");
-            }
-        }
-        // Shift invariance: with a wrapped border, filtering a cyclically shifted image is the
-        // shifted filtered image, exactly (the same sums in the same order).
-        let shift = |img: &GrayImage, dx: usize, dy: usize| {
-            GrayImage::from_fn(img.width, img.height, |x, y| {
-                img.get((x + img.width - dx) % img.width, (y + img.height - dy) % img.height)
-            })
-        };
-        for filtered in [
-            |i: &GrayImage| gaussian_blur(i, 1.3, Border::Wrap),
-            |i: &GrayImage| sobel(i, Border::Wrap).0,
-            |i: &GrayImage| box_filter(i, 2, Border::Wrap),
-        ] {
-            let a = filtered(&shift(&f1, 5, 3));
-            let b = shift(&filtered(&f1), 5, 3);
-            assert_eq!(a.data, b.data);
-        }
-        let a = convolve(&shift(&f1, 4, 7), &k, Border::Wrap);
-        let b = shift(&convolve(&f1, &k, Border::Wrap), 4, 7);
-        assert!(a.data.iter().zip(&b.data).all(|(p, q)| (p - q).abs() < 1e-6));
-    }
-
-    #[test]
-    fn gaussian_kernel_is_normalised_and_has_the_right_variance() {
-        let k = gaussian_kernel(2.0, 12);
-        let sum: f32 = k.iter().sum();
-        let var: f32 = k.iter().enumerate().map(|(i, w)| w * (i as f32 - 12.0).powi(2)).sum();
-        assert!((sum - 1.0).abs() < 1e-6);
-        assert!((var - 4.0).abs() < 1e-3, "variance {var}");
-    }
-}
+#[path = "filter_tests.rs"]
+mod tests;

@@ -17,6 +17,7 @@
 //! Borders: gradients use Sobel with replicated borders (so the image frame makes no edges);
 //! votes that land outside the image are dropped (the reference point must lie inside).
 
+use glam::Vec2;
 use rayon::prelude::*;
 
 use super::filter::{gaussian_blur, gaussian_kernel, gaussian_radius, sobel};
@@ -77,30 +78,39 @@ impl Default for GhtOptions {
 /// edge points with that direction to its reference point, px.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RTable {
-    /// `bins[b]`: displacements `(dx, dy) = reference - point` of the points in bin `b`, the bin
-    /// of direction `phi` being `round(phi / (2 pi / n)) mod n`.
-    pub bins: Vec<Vec<(f32, f32)>>,
+    /// `bins[b]`: displacements `reference - point`, px, of the points in bin `b`, the bin of
+    /// direction `phi` being `round(phi / (2 pi / n)) mod n`.
+    pub bins: Vec<Vec<Vec2>>,
+}
+
+/// An edge point: its position and gradient direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgePoint {
+    /// Position, px.
+    pub position_px: Vec2,
+    /// Gradient direction `atan2(gy, gx)`, radians from +x towards +y.
+    pub direction_rad: f32,
 }
 
 impl RTable {
     /// The table of `template`'s edge points (Sobel magnitude above
     /// `options.edge_threshold`, replicated borders) relative to `reference_px` (e.g. the
     /// shape's centre, in the template's pixel frame).
-    pub fn from_template(template: &GrayImage, reference_px: (f32, f32), options: &GhtOptions) -> Self {
+    pub fn from_template(template: &GrayImage, reference_px: Vec2, options: &GhtOptions) -> Self {
         let points = edge_points(template, options.edge_threshold, options.thin_edges);
         Self::from_edge_points(&points, reference_px, options.orientation_bins)
     }
 
-    /// The table of edge points `(x_px, y_px, gradient_direction_rad)` relative to
-    /// `reference_px`, in `orientation_bins` bins (clamped to `1..=4096`). Non-finite points
-    /// are skipped. The score's normalisation assumes the points are pixel centres.
-    pub fn from_edge_points(points: &[(f32, f32, f32)], reference_px: (f32, f32), orientation_bins: usize) -> Self {
+    /// The table of edge points relative to `reference_px`, in `orientation_bins` bins
+    /// (clamped to `1..=4096`). Non-finite points are skipped. The score's normalisation
+    /// assumes the points are pixel centres.
+    pub fn from_edge_points(points: &[EdgePoint], reference_px: Vec2, orientation_bins: usize) -> Self {
         let n = orientation_bins.clamp(1, 4096);
         let mut bins = vec![Vec::new(); n];
-        for &(x, y, phi) in points {
-            let (dx, dy) = (reference_px.0 - x, reference_px.1 - y);
-            if dx.is_finite() && dy.is_finite() && phi.is_finite() {
-                bins[bin_of(phi, n)].push((dx, dy));
+        for p in points {
+            let d = reference_px - p.position_px;
+            if d.is_finite() && p.direction_rad.is_finite() {
+                bins[bin_of(p.direction_rad, n)].push(d);
             }
         }
         Self { bins }
@@ -120,10 +130,8 @@ impl RTable {
 /// A detected instance of the template.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GhtDetection {
-    /// The reference point's x, px (sub-pixel).
-    pub x_px: f32,
-    /// The reference point's y, px (sub-pixel).
-    pub y_px: f32,
+    /// The reference point, px (sub-pixel).
+    pub position_px: Vec2,
     /// The template's rotation, radians (one of `options.rotations_rad`).
     pub rotation_rad: f32,
     /// The template's scale (one of `options.scales`).
@@ -140,11 +148,11 @@ fn bin_of(phi: f32, n: usize) -> usize {
     ((phi.rem_euclid(TAU) / TAU * n as f32).round() as usize) % n
 }
 
-/// `(x, y, direction)` of the pixels whose Sobel magnitude is above `threshold` and, with
+/// The pixels whose Sobel magnitude is above `threshold` and, with
 /// `thin`, a local maximum along the gradient (Canny's non-maximum suppression: the gradient
 /// direction quantised to 0, 45, 90 or 135 degrees; greater than the neighbour behind, at
 /// least the one ahead).
-fn edge_points(image: &GrayImage, threshold: f32, thin: bool) -> Vec<(f32, f32, f32)> {
+fn edge_points(image: &GrayImage, threshold: f32, thin: bool) -> Vec<EdgePoint> {
     let (w, h) = (image.width, image.height);
     if w == 0 || h == 0 {
         return Vec::new();
@@ -160,7 +168,7 @@ fn edge_points(image: &GrayImage, threshold: f32, thin: bool) -> Vec<(f32, f32, 
     };
     // tan(22.5 deg): the sector boundaries of the quantised direction.
     const TAN_22_5: f32 = 0.414_213_57;
-    let rows: Vec<Vec<(f32, f32, f32)>> = (0..h)
+    let rows: Vec<Vec<EdgePoint>> = (0..h)
         .into_par_iter()
         .map(|y| {
             let mut row = Vec::new();
@@ -186,7 +194,10 @@ fn edge_points(image: &GrayImage, threshold: f32, thin: bool) -> Vec<(f32, f32, 
                         continue;
                     }
                 }
-                row.push((x as f32, y as f32, dy.atan2(dx)));
+                row.push(EdgePoint {
+                    position_px: Vec2::new(x as f32, y as f32),
+                    direction_rad: dy.atan2(dx),
+                });
             }
             row
         })
@@ -224,16 +235,16 @@ pub fn ght_detect(image: &GrayImage, table: &RTable, options: &GhtOptions) -> Ve
         .flat_map_iter(|&(alpha, scale)| {
             let (c, s) = (alpha.cos() * scale, alpha.sin() * scale);
             let mut acc = GrayImage::new(w, h);
-            for &(x, y, phi) in &points {
-                for &(dx, dy) in lookup(phi - alpha) {
-                    splat(&mut acc, x + c * dx - s * dy, y + s * dx + c * dy);
+            for p in &points {
+                let Vec2 { x, y } = p.position_px;
+                for d in lookup(p.direction_rad - alpha) {
+                    splat(&mut acc, x + c * d.x - s * d.y, y + s * d.x + c * d.y);
                 }
             }
             plane_peaks(&acc, options, perfect)
                 .into_iter()
-                .map(move |(x, y, votes)| GhtDetection {
-                    x_px: x,
-                    y_px: y,
+                .map(move |(position_px, votes)| GhtDetection {
+                    position_px,
                     rotation_rad: alpha,
                     scale,
                     votes,
@@ -247,10 +258,9 @@ pub fn ght_detect(image: &GrayImage, table: &RTable, options: &GhtOptions) -> Ve
         if kept.len() >= options.max_detections {
             break;
         }
-        if kept
-            .iter()
-            .all(|k| (k.x_px - d.x_px).hypot(k.y_px - d.y_px) >= options.nms_radius_px)
-        {
+        if kept.iter().all(|k| {
+            (k.position_px.x - d.position_px.x).hypot(k.position_px.y - d.position_px.y) >= options.nms_radius_px
+        }) {
             kept.push(d);
         }
     }
@@ -301,9 +311,9 @@ fn splat(acc: &mut GrayImage, x: f32, y: f32) {
 /// votes in the 3x3 pixels around the pixel nearest the reference point): the score's 1.
 /// The template's points are `reference - r` for its displacements `r`; the reference sits at
 /// the sub-pixel phase of the displacements (the points are pixel centres).
-fn self_votes<'a, I: Iterator<Item = &'a (f32, f32)>>(table: &'a RTable, lookup: &impl Fn(f32) -> I) -> f32 {
+fn self_votes<'a, I: Iterator<Item = &'a Vec2>>(table: &'a RTable, lookup: &impl Fn(f32) -> I) -> f32 {
     let n = table.bins.len();
-    let Some(&(rx, ry)) = table.bins.iter().flatten().next() else {
+    let Some(&Vec2 { x: rx, y: ry }) = table.bins.iter().flatten().next() else {
         return 0.0;
     };
     let (ref_x, ref_y) = (rx.rem_euclid(1.0) + 2.0, ry.rem_euclid(1.0) + 2.0);
@@ -311,10 +321,10 @@ fn self_votes<'a, I: Iterator<Item = &'a (f32, f32)>>(table: &'a RTable, lookup:
     let mut window = GrayImage::new(5, 5);
     for (b, list) in table.bins.iter().enumerate() {
         let phi = b as f32 * TAU / n as f32;
-        for &(dx, dy) in list {
-            let (px, py) = (ref_x - dx, ref_y - dy);
-            for &(ex, ey) in lookup(phi) {
-                splat(&mut window, px + ex, py + ey);
+        for d in list {
+            let (px, py) = (ref_x - d.x, ref_y - d.y);
+            for e in lookup(phi) {
+                splat(&mut window, px + e.x, py + e.y);
             }
         }
     }
@@ -325,8 +335,8 @@ fn self_votes<'a, I: Iterator<Item = &'a (f32, f32)>>(table: &'a RTable, lookup:
 }
 
 /// Local maxima of one smoothed plane whose raw 3x3 vote sum reaches the score threshold:
-/// `(x, y, votes)`, the position refined by [`peak_offset`] along x and y.
-fn plane_peaks(raw: &GrayImage, options: &GhtOptions, perfect: f32) -> Vec<(f32, f32, f32)> {
+/// `(position, votes)`, the position refined by [`peak_offset`] along x and y.
+fn plane_peaks(raw: &GrayImage, options: &GhtOptions, perfect: f32) -> Vec<(Vec2, f32)> {
     let (w, h) = (raw.width, raw.height);
     let sigma = options.accumulator_sigma_px;
     let (smooth, corner_weight) = if sigma > 0.0 {
@@ -348,7 +358,7 @@ fn plane_peaks(raw: &GrayImage, options: &GhtOptions, perfect: f32) -> Vec<(f32,
     // times the raw 3x3 votes, so smaller values cannot reach `min_votes`.
     let reject_below = corner_weight * min_votes;
     let radius = (options.nms_radius_px.max(1.0).ceil() as isize).min(16);
-    let rows: Vec<Vec<(f32, f32, f32)>> = (0..h as isize)
+    let rows: Vec<Vec<(Vec2, f32)>> = (0..h as isize)
         .into_par_iter()
         .map(|y| {
             let mut out = Vec::new();
@@ -379,7 +389,7 @@ fn plane_peaks(raw: &GrayImage, options: &GhtOptions, perfect: f32) -> Vec<(f32,
                 if is_max {
                     let ox = peak_offset(at(&smooth, x - 1, y), v, at(&smooth, x + 1, y));
                     let oy = peak_offset(at(&smooth, x, y - 1), v, at(&smooth, x, y + 1));
-                    out.push((x as f32 + ox, y as f32 + oy, votes));
+                    out.push((Vec2::new(x as f32 + ox, y as f32 + oy), votes));
                 }
             }
             out
@@ -389,173 +399,5 @@ fn plane_peaks(raw: &GrayImage, options: &GhtOptions, perfect: f32) -> Vec<(f32,
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use std::f32::consts::PI;
-
-    /// A five-pointed star, outer radius `r_out`, inner `r_in`, first tip at angle `phase`.
-    fn star(cx: f32, cy: f32, r_out: f32, r_in: f32, phase: f32) -> Vec<(f32, f32)> {
-        (0..10)
-            .map(|k| {
-                let a = phase + k as f32 * PI / 5.0;
-                let r = if k % 2 == 0 { r_out } else { r_in };
-                (cx + r * a.cos(), cy + r * a.sin())
-            })
-            .collect()
-    }
-
-    fn inside(poly: &[(f32, f32)], x: f32, y: f32) -> bool {
-        let mut odd = false;
-        for i in 0..poly.len() {
-            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
-            if (a.1 > y) != (b.1 > y) && x < a.0 + (y - a.1) / (b.1 - a.1) * (b.0 - a.0) {
-                odd = !odd;
-            }
-        }
-        odd
-    }
-
-    /// Paints `poly` with grey level `value` over `img`, anti-aliased by 4x4 supersampling.
-    fn fill(img: &mut GrayImage, poly: &[(f32, f32)], value: f32) {
-        for y in 0..img.height {
-            for x in 0..img.width {
-                let mut cover = 0.0;
-                for sy in 0..4 {
-                    for sx in 0..4 {
-                        let (px, py) = (x as f32 - 0.375 + sx as f32 * 0.25, y as f32 - 0.375 + sy as f32 * 0.25);
-                        cover += if inside(poly, px, py) { 1.0 / 16.0 } else { 0.0 };
-                    }
-                }
-                let old = img.get(x, y);
-                img.set(x, y, old + cover * (value - old));
-            }
-        }
-    }
-
-    fn template_table(options: &GhtOptions) -> RTable {
-        let mut t = GrayImage::from_fn(64, 64, |_, _| 0.2);
-        fill(&mut t, &star(31.5, 31.5, 24.0, 10.0, -PI / 2.0), 0.8);
-        RTable::from_template(&t, (31.5, 31.5), options)
-    }
-
-    /// The scene: background 0.2, a bright rectangle and a grey disc as clutter.
-    fn scene() -> GrayImage {
-        let mut img = GrayImage::from_fn(220, 170, |_, _| 0.2);
-        fill(&mut img, &[(10.0, 10.0), (60.0, 10.0), (60.0, 50.0), (10.0, 50.0)], 0.7);
-        let disc: Vec<(f32, f32)> = (0..48)
-            .map(|k| {
-                (
-                    40.0 + 18.0 * (k as f32 * TAU / 48.0).cos(),
-                    130.0 + 18.0 * (k as f32 * TAU / 48.0).sin(),
-                )
-            })
-            .collect();
-        fill(&mut img, &disc, 0.5);
-        img
-    }
-
-    #[test]
-    fn star_is_found_at_its_translated_position() {
-        // Sub-pixel translation (131.3, 77.6). Bilinear votes and the Gaussian vertex fit are
-        // unbiased for a symmetric peak; what remains is how the thinned edge pixels sample the
-        // outline at different sub-pixel phases (measured 0.06 px). The task's 1 px bound is
-        // asserted, and 0.25 px as the tighter check.
-        let opts = GhtOptions::default();
-        let table = template_table(&opts);
-        assert!(table.len() > 150, "{} template points", table.len());
-        let mut img = scene();
-        fill(&mut img, &star(131.3, 77.6, 24.0, 10.0, -PI / 2.0), 0.8);
-        let found = ght_detect(&img, &table, &opts);
-        assert!(!found.is_empty());
-        let d = &found[0];
-        let err = (d.x_px - 131.3).hypot(d.y_px - 77.6);
-        assert!(err < 0.25, "{d:?}: {err} px");
-        assert!(d.score > 0.6, "{d:?}");
-        // Clutter (rectangle, disc) stays below the score threshold: one detection.
-        assert_eq!(found.len(), 1, "{found:?}");
-        // Without the star, nothing.
-        assert!(ght_detect(&scene(), &table, &opts).is_empty());
-    }
-
-    #[test]
-    fn star_is_found_with_thirty_percent_of_its_outline_occluded() {
-        // A grey wedge from the star's centre over 108 degrees starting at a tip covers 1.5 of
-        // its 5 identical 72-degree sectors: 30 % of the outline (checked on the template's
-        // edge points below), and adds its own edges as clutter.
-        let opts = GhtOptions::default();
-        let table = template_table(&opts);
-        let (cx, cy) = (131.3, 77.6);
-        let mut img = scene();
-        fill(&mut img, &star(cx, cy, 24.0, 10.0, -PI / 2.0), 0.8);
-        let a0 = -PI / 2.0;
-        let mut wedge = vec![(cx, cy)];
-        wedge.extend((0..=18).map(|k| {
-            let a = a0 + k as f32 * (0.6 * PI) / 18.0;
-            (cx + 40.0 * a.cos(), cy + 40.0 * a.sin())
-        }));
-        fill(&mut img, &wedge, 0.5);
-        // The fraction of template edge points that fall under the wedge.
-        let mut covered = 0;
-        for list in &table.bins {
-            for &(dx, dy) in list {
-                let (x, y) = (cx - dx, cy - dy);
-                covered += usize::from(inside(&wedge, x, y));
-            }
-        }
-        let frac = covered as f32 / table.len() as f32;
-        assert!((0.27..0.35).contains(&frac), "occluded fraction {frac}");
-        let found = ght_detect(&img, &table, &opts);
-        assert!(!found.is_empty());
-        let d = &found[0];
-        let err = (d.x_px - cx).hypot(d.y_px - cy);
-        assert!(err < 0.25, "{d:?}: {err} px");
-        // The score drops by about the occluded fraction (measured 0.72 for 29 % hidden).
-        assert!(d.score > 0.55 && d.score < 0.85, "{d:?}");
-    }
-
-    #[test]
-    fn rotation_and_scale_loop_recovers_the_pose() {
-        // Star rotated by 20 degrees and scaled by 1.2; search rotations -32..32 step 4 (the
-        // star repeats every 72) and scales 0.8..1.3 step 0.1: the best pose is (20, 1.2) and
-        // the reference point within 0.25 px (as for translation only; measured 0.04 px).
-        let opts = GhtOptions {
-            rotations_rad: (-8..=8).map(|k| (4.0 * k as f32).to_radians()).collect(),
-            scales: (8..=13).map(|k| k as f32 / 10.0).collect(),
-            ..Default::default()
-        };
-        let table = template_table(&opts);
-        let mut img = scene();
-        let (cx, cy) = (140.4, 85.2);
-        fill(
-            &mut img,
-            &star(cx, cy, 24.0 * 1.2, 10.0 * 1.2, -PI / 2.0 + 20f32.to_radians()),
-            0.8,
-        );
-        let found = ght_detect(&img, &table, &opts);
-        assert!(!found.is_empty());
-        let d = &found[0];
-        assert!(
-            (d.rotation_rad.to_degrees() - 20.0).abs() < 0.1 && (d.scale - 1.2).abs() < 1e-6,
-            "{d:?}"
-        );
-        assert!((d.x_px - cx).hypot(d.y_px - cy) < 0.25, "{d:?}");
-    }
-
-    #[test]
-    fn odd_input_gives_nothing() {
-        let opts = GhtOptions::default();
-        let table = template_table(&opts);
-        assert!(ght_detect(&GrayImage::new(0, 0), &table, &opts).is_empty());
-        assert!(ght_detect(&GrayImage::new(30, 30), &table, &opts).is_empty());
-        let empty = RTable::from_edge_points(&[], (0.0, 0.0), 0);
-        assert!(empty.is_empty());
-        assert!(ght_detect(&scene(), &empty, &opts).is_empty());
-        let nan = GrayImage::from_fn(40, 40, |_, _| f32::NAN);
-        assert!(ght_detect(&nan, &table, &opts).is_empty());
-        let bad = GhtOptions {
-            scales: vec![f32::NAN, -1.0],
-            ..Default::default()
-        };
-        assert!(ght_detect(&scene(), &table, &bad).is_empty());
-    }
-}
+#[path = "ghough_tests.rs"]
+mod tests;

@@ -209,7 +209,10 @@ impl GrayImage {
             self.height as u32,
             image::ExtendedColorType::L8,
         )
-        .map_err(|e| Error::Runtime(format!("{}: cannot encode PNG: {e}", path.display())))?;
+        .map_err(|e| Error::Encode {
+            path: path.to_path_buf(),
+            message: format!("cannot encode PNG: {e}"),
+        })?;
         crate::image::io::write_atomic(path, &bytes)
     }
 }

@@ -511,9 +511,9 @@ fn wrap_theta(theta: f32, rho: f32) -> (f32, f32) {
 /// The weighted total-least-squares line through the voters `tagged`, as the peak's
 /// `(theta, rho)` (theta wrapped to [0, pi)), or `None` when they do not fix a line.
 fn refit(voters: &Voters, tagged: &[usize]) -> Option<(f32, f32)> {
-    let pts: Vec<(f64, f64)> = tagged
+    let pts: Vec<glam::DVec2> = tagged
         .iter()
-        .map(|&i| (voters.x[i] as f64, voters.y[i] as f64))
+        .map(|&i| glam::DVec2::new(voters.x[i] as f64, voters.y[i] as f64))
         .collect();
     let weights: Vec<f64> = tagged.iter().map(|&i| voters.weight[i] as f64).collect();
     let l = fit_line_weighted_total_least_squares(&pts, &weights)?;

@@ -1,7 +1,7 @@
 //! Tests of [`super`] (the line Hough transform), kept in their own file.
 
 use super::*;
-use crate::vision::ransac::SplitMix64;
+use crate::random::RandomStream;
 
 /// Anti-aliased line of width 1 px: each pixel's coverage of the band
 /// `|x cos t + y sin t - rho| < 0.5`, 8x8 supersampled over the pixel's square.
@@ -119,7 +119,7 @@ fn smoothing_collects_votes_split_across_bins() {
     // 80 only the smoothed accumulator (3x3 sum, ~150 at the peak) finds the line.
     let (rho, theta) = (70.0f32, 60.0f32.to_radians());
     let (c, s) = (theta.cos(), theta.sin());
-    let mut rng = SplitMix64::new(8);
+    let mut rng = RandomStream::seeded(8);
     let mut edges = GrayImage::new(200, 150);
     let mut placed = 0;
     while placed < 150 {
@@ -162,7 +162,7 @@ fn vote_tags_are_exactly_the_points_on_the_line() {
         .filter(|&i| edges.data[i as usize] > 0.0)
         .collect();
     // Clutter at least 3 px from the line (beyond the 1.5 px tag reach).
-    let mut rng = SplitMix64::new(1);
+    let mut rng = RandomStream::seeded(1);
     let mut added = 0;
     while added < 300 {
         let (x, y) = (rng.below(200), rng.below(150));
@@ -215,7 +215,7 @@ fn noise_points_make_no_peak_above_threshold() {
     // bin expects <= 1000 / 150 = 6.7 votes (more near the middle of the projected
     // distribution, < 10); P(Poisson(10) >= 50) ~ 1e-18 per cell, times 180 x 501 cells:
     // no peak. With a line added, exactly that line comes back.
-    let mut rng = SplitMix64::new(3);
+    let mut rng = RandomStream::seeded(3);
     let mut edges = GrayImage::new(200, 150);
     for _ in 0..1000 {
         edges.set(rng.below(200), rng.below(150), 1.0);

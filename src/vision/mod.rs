@@ -12,6 +12,7 @@ pub mod ghough;
 pub mod gray;
 pub mod harris;
 pub mod hough;
+pub mod keypoint;
 pub mod matching;
 pub mod median;
 pub mod pyramid;

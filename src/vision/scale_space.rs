@@ -240,19 +240,6 @@ pub(crate) mod test_images {
     use super::*;
     use std::f32::consts::PI;
 
-    /// splitmix64: a fixed, seedable stream of uniforms in `[0, 1)`.
-    pub(crate) struct Rng(pub(crate) u64);
-
-    impl Rng {
-        pub(crate) fn uniform(&mut self) -> f32 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
-        }
-    }
-
     /// A smooth random texture: `n` anisotropic Gaussian blobs (sigmas 1.5 to 8 px, aspect up
     /// to 3, random orientation and signed amplitude), point-sampled (the narrowest blob has
     /// sigma 1.5 px, so aliasing is negligible), scaled to `[0.1, 0.9]`. With `period` the
@@ -265,15 +252,15 @@ pub(crate) mod test_images {
         period: Option<f32>,
         shift: (f32, f32),
     ) -> GrayImage {
-        let mut rng = Rng(seed);
+        let mut rng = crate::random::RandomStream::seeded(seed);
         let mut acc = vec![0.0f32; w * h];
         let (pw, ph) = period.map_or((w as f32, h as f32), |p| (p, p));
         for _ in 0..n {
-            let (cx, cy) = (rng.uniform() * pw + shift.0, rng.uniform() * ph + shift.1);
-            let s1 = 1.5 + 6.5 * rng.uniform() * rng.uniform();
-            let s2 = s1 * (1.0 + 2.0 * rng.uniform());
-            let (sin, cos) = (rng.uniform() * PI).sin_cos();
-            let amp = 2.0 * rng.uniform() - 1.0;
+            let (cx, cy) = (rng.next_f32() * pw + shift.0, rng.next_f32() * ph + shift.1);
+            let s1 = 1.5 + 6.5 * rng.next_f32() * rng.next_f32();
+            let s2 = s1 * (1.0 + 2.0 * rng.next_f32());
+            let (sin, cos) = (rng.next_f32() * PI).sin_cos();
+            let amp = 2.0 * rng.next_f32() - 1.0;
             let reach = 4.0 * s2;
             let box_x = (
                 (cx - reach).max(0.0) as usize,

@@ -29,7 +29,10 @@
 
 use rayon::prelude::*;
 
+use glam::Vec2;
+
 use super::gray::GrayImage;
+use super::keypoint::Keypoint;
 use super::scale_space::{Octave, ScaleSpaceOptions, gaussian_octaves};
 use super::sift_descriptor::{SIFT_DESCRIPTOR_LEN, fast_atan2, sift_descriptor};
 
@@ -42,7 +45,7 @@ const ORI_PEAK_RATIO: f32 = 0.8;
 /// Most refinement moves of an extremum (`SIFT_MAX_INTERP_STEPS`).
 const MAX_INTERP_STEPS: usize = 5;
 
-/// Options of [`sift`] / [`sift_detect`]; the defaults are OpenCV's `SIFT::create()` (Lowe's
+/// Options of [`sift`] / [`sift_keypoints`]; the defaults are OpenCV's `SIFT::create()` (Lowe's
 /// values).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SiftOptions {
@@ -87,32 +90,11 @@ impl Default for SiftOptions {
     }
 }
 
-/// A SIFT keypoint in original-image camsim pixels (see the module documentation).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SiftKeypoint {
-    /// x, pixels of the original image (sub-pixel).
-    pub x: f32,
-    /// y, pixels of the original image (sub-pixel).
-    pub y: f32,
-    /// Scale: the blur sigma of the DoG extremum (Lowe's labelling, the lower sigma of the
-    /// difference), pixels of the original image. OpenCV's `KeyPoint::size` is `2 sigma_px`.
-    pub sigma_px: f32,
-    /// Dominant gradient orientation, radians in `(-pi, pi]`, from +x towards +y.
-    pub angle_rad: f32,
-    /// `|D|` at the refined extremum, grey levels on `[0, 1]`.
-    pub response: f32,
-    /// Octave: -1 for the x2 image, 0 for the original resolution, `o` for `2^-o`.
-    pub octave: i32,
-    /// The DoG layer of the refined extremum, `1 ..= S`; the descriptor reads Gaussian image
-    /// `layer` of the octave.
-    pub layer: usize,
-}
-
 /// A keypoint with its descriptor.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SiftFeature {
-    /// The keypoint.
-    pub keypoint: SiftKeypoint,
+    /// The keypoint (always oriented: `angle_rad` is `Some`).
+    pub keypoint: Keypoint,
     /// 4x4 spatial cells (row-major in the keypoint's rotated frame, rows along the direction
     /// `angle + 90 degrees`) x 8 orientation bins (45 degrees each, relative to the keypoint
     /// angle): non-negative, unit L2 norm (all zeros only for a gradient-free patch).
@@ -139,14 +121,14 @@ impl SiftOptions {
 /// Detects SIFT keypoints without descriptors, in scan order (octave, layer, row, column), or
 /// the `max_keypoints` strongest. Empty for an empty image or invalid options (non-finite or
 /// non-positive sigmas or edge ratio, `scales_per_octave` outside 1 to 64).
-pub fn sift_detect(image: &GrayImage, options: &SiftOptions) -> Vec<SiftKeypoint> {
+pub fn sift_keypoints(image: &GrayImage, options: &SiftOptions) -> Vec<Keypoint> {
     if !options.is_valid() {
         return Vec::new();
     }
     detect(&gaussian_octaves(image, &options.scale_space()), options)
 }
 
-/// Detects SIFT keypoints (as [`sift_detect`]) and computes their descriptors
+/// Detects SIFT keypoints (as [`sift_keypoints`]) and computes their descriptors
 /// ([`sift_descriptor`]).
 pub fn sift(image: &GrayImage, options: &SiftOptions) -> Vec<SiftFeature> {
     if !options.is_valid() {
@@ -166,7 +148,7 @@ pub fn sift(image: &GrayImage, options: &SiftOptions) -> Vec<SiftFeature> {
 }
 
 /// Finds, refines and orients the keypoints of every octave.
-fn detect(octaves: &[Octave], options: &SiftOptions) -> Vec<SiftKeypoint> {
+fn detect(octaves: &[Octave], options: &SiftOptions) -> Vec<Keypoint> {
     let s = options.scales_per_octave;
     let prefilter = 0.5 * options.contrast_threshold / s as f32;
     let border = options.border_px.max(1);
@@ -179,7 +161,7 @@ fn detect(octaves: &[Octave], options: &SiftOptions) -> Vec<SiftKeypoint> {
         let rows: Vec<(usize, usize)> = (1..=s)
             .flat_map(|l| (border..h - border).map(move |r| (l, r)))
             .collect();
-        let found: Vec<SiftKeypoint> = rows
+        let found: Vec<Keypoint> = rows
             .par_iter()
             .flat_map_iter(|&(layer, r)| {
                 let mut out = Vec::new();
@@ -199,7 +181,10 @@ fn detect(octaves: &[Octave], options: &SiftOptions) -> Vec<SiftKeypoint> {
     // to the same keypoint: drop exact repeats, keeping the first (OpenCV's
     // `removeDuplicatedSorted`).
     let mut seen = std::collections::HashSet::with_capacity(keypoints.len());
-    keypoints.retain(|k| seen.insert([k.x, k.y, k.sigma_px, k.angle_rad].map(f32::to_bits)));
+    keypoints.retain(|k| {
+        let p = k.position_px;
+        seen.insert([p.x, p.y, k.sigma_px, k.angle_or_upright()].map(f32::to_bits))
+    });
     if options.max_keypoints > 0 && keypoints.len() > options.max_keypoints {
         keypoints.sort_by(|a, b| b.response.total_cmp(&a.response));
         keypoints.truncate(options.max_keypoints);
@@ -342,7 +327,7 @@ fn refine(dog: &[GrayImage], layer: usize, r: usize, c: usize, options: &SiftOpt
 }
 
 /// Pushes one keypoint per orientation peak (Lowe's section 5) of the refined extremum `e`.
-fn orient(octave: &Octave, e: &Extremum, options: &SiftOptions, out: &mut Vec<SiftKeypoint>) {
+fn orient(octave: &Octave, e: &Extremum, options: &SiftOptions, out: &mut Vec<Keypoint>) {
     let s = options.scales_per_octave as f32;
     let sigma_octave = options.sigma0_px * 2f32.powf((e.layer as f32 + e.xi) / s);
     let img = &octave.gauss[e.layer];
@@ -397,11 +382,10 @@ fn orient(octave: &Octave, e: &Extremum, options: &SiftOptions, out: &mut Vec<Si
             if angle > std::f32::consts::PI {
                 angle -= std::f32::consts::TAU;
             }
-            out.push(SiftKeypoint {
-                x: px * scale,
-                y: py * scale,
+            out.push(Keypoint {
+                position_px: Vec2::new(px * scale, py * scale),
                 sigma_px: sigma_octave * scale,
-                angle_rad: angle,
+                angle_rad: Some(angle),
                 response: e.contrast.abs(),
                 octave: octave.index,
                 layer: e.layer,
@@ -411,165 +395,5 @@ fn orient(octave: &Octave, e: &Extremum, options: &SiftOptions, out: &mut Vec<Si
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::vision::scale_space::test_images::{pyr_down, rot90, texture};
-    use std::f32::consts::{PI, TAU};
-
-    fn angle_diff(a: f32, b: f32) -> f32 {
-        let d = (a - b).rem_euclid(TAU);
-        d.min(TAU - d)
-    }
-
-    /// The fraction of the `eligible` keypoints of `from` that reappear in `to`: a keypoint
-    /// within `tol_px` of the `map`ped position, scale ratio within 15 %, angle within 10 deg.
-    fn repeatability(
-        from: &[SiftKeypoint],
-        to: &[SiftKeypoint],
-        map: impl Fn(&SiftKeypoint) -> SiftKeypoint,
-        eligible: impl Fn(&SiftKeypoint) -> bool,
-        tol_px: f32,
-    ) -> (f32, usize) {
-        let candidates: Vec<&SiftKeypoint> = from.iter().filter(|k| eligible(k)).collect();
-        let found = candidates
-            .iter()
-            .filter(|k| {
-                let m = map(k);
-                to.iter().any(|t| {
-                    (t.x - m.x).hypot(t.y - m.y) <= tol_px
-                        && (t.sigma_px / m.sigma_px - 1.0).abs() <= 0.15
-                        && angle_diff(t.angle_rad, m.angle_rad) <= 10f32.to_radians()
-                })
-            })
-            .count();
-        (found as f32 / candidates.len().max(1) as f32, candidates.len())
-    }
-
-    #[test]
-    fn a_gaussian_blob_gives_a_keypoint_at_its_centre_at_the_predicted_scale() {
-        // Blob b^2 / (b^2 + s^2) at the centre after blurring by s (b = 3 px, amplitude 0.5);
-        // the DoG u(k s) - u(s) peaks at s = b / sqrt(k) with value 0.5 (k - 1) / (k + 1), k =
-        // 2^(1/3). SIFT takes the input as already blurred by 0.5 px, and the x2 image's
-        // bilinear interpolation adds variance 1/8 px^2, so the pyramid sees b_eff^2 = b^2 -
-        // 0.25 (+ 0.125): sigma 2.635 (2.654) px. Measured within 0.5 % of that, |D| within
-        // 2.7 %, position within 0.015 px; asserted 2 %, 5 %, 0.1 px.
-        let (cx, cy, b) = (40.3f32, 37.6f32, 3.0f32);
-        let img = GrayImage::from_fn(81, 81, |x, y| {
-            let r2 = (x as f32 - cx).powi(2) + (y as f32 - cy).powi(2);
-            0.3 + 0.5 * (-r2 / (2.0 * b * b)).exp()
-        });
-        let k = 2f32.powf(1.0 / 3.0);
-        for upsample in [true, false] {
-            let b_eff = (b * b - 0.25 + if upsample { 0.125 } else { 0.0 }).sqrt();
-            let kps = sift_detect(
-                &img,
-                &SiftOptions {
-                    upsample,
-                    ..Default::default()
-                },
-            );
-            assert!(!kps.is_empty(), "upsample {upsample}");
-            // Every keypoint is the blob's (an isotropic blob may give several orientations).
-            for kp in &kps {
-                assert!((kp.x - cx).hypot(kp.y - cy) < 0.1, "upsample {upsample}: {kp:?}");
-                assert!(
-                    (kp.sigma_px / (b_eff / k.sqrt()) - 1.0).abs() < 0.02,
-                    "upsample {upsample}: {kp:?}"
-                );
-                assert!(
-                    (kp.response / (0.5 * (k - 1.0) / (k + 1.0)) - 1.0).abs() < 0.05,
-                    "{kp:?}"
-                );
-                assert_eq!((kp.octave, kp.layer), (0, 2), "sigma 2.67 = 1.6 * 2^(2.2 / 3)");
-            }
-        }
-    }
-
-    #[test]
-    fn keypoints_are_covariant_under_an_exact_90_degree_rotation() {
-        let opts = SiftOptions::default();
-        for (n, least) in [(257usize, 0.99f32), (256, 0.85)] {
-            let a = texture(n, n, 11, 1500, None, (0.0, 0.0));
-            let (ka, kb) = (sift_detect(&a, &opts), sift_detect(&rot90(&a), &opts));
-            let map = |k: &SiftKeypoint| SiftKeypoint {
-                x: (n - 1) as f32 - k.y,
-                y: k.x,
-                angle_rad: k.angle_rad + PI / 2.0,
-                ..*k
-            };
-            let (fraction, count) = repeatability(&ka, &kb, map, |_| true, 1.5);
-            // n = 257 = 2^8 + 1: every octave's grid (multiples of 2^o from 0) maps onto itself,
-            // so the whole pipeline is equivariant and only float ties may differ: >= 99 %.
-            // n = 256: octave o >= 1 grids land on odd pixels, those octaves see a resampled
-            // image; measured 94.9 % (n = 257: 100 %), asserted 85 %.
-            assert!(count > 150, "n = {n}: only {count} keypoints");
-            assert!(fraction >= least, "n = {n}: {fraction} of {count} repeat");
-        }
-    }
-
-    #[test]
-    fn keypoints_are_covariant_under_a_2x_downscale() {
-        let opts = SiftOptions::default();
-        let big = texture(257, 257, 11, 1500, None, (0.0, 0.0));
-        let small = pyr_down(&big);
-        let (kb, ks) = (sift_detect(&big, &opts), sift_detect(&small, &opts));
-        let to_small = |k: &SiftKeypoint| SiftKeypoint {
-            x: k.x / 2.0,
-            y: k.y / 2.0,
-            sigma_px: k.sigma_px / 2.0,
-            ..*k
-        };
-        // Only scales the small image can represent: its smallest keypoint sigma is 0.8 * 2^(1/3)
-        // small px (octave -1, layer 1), its largest that of its top octave.
-        let largest = ks.iter().map(|k| k.sigma_px).fold(0.0, f32::max);
-        let eligible = |k: &SiftKeypoint| k.sigma_px / 2.0 >= 0.8 * 2f32.powf(1.0 / 3.0) && k.sigma_px / 2.0 <= largest;
-        let (fraction, count) = repeatability(&kb, &ks, to_small, eligible, 1.5);
-        // Distances in small-image pixels. The two pyramids are not the same images (the small
-        // one is pyrDown's binomial then a bilinear x2, not the full-resolution data), so
-        // extrema move: measured 82 % of 174; DoG repeatability at scale 2 on real images is 60-70 %
-        // (Mikolajczyk et al. 2005), asserted 65 %.
-        assert!(count > 120, "only {count} eligible keypoints");
-        assert!(fraction >= 0.65, "{fraction} of {count} repeat");
-    }
-
-    #[test]
-    fn degenerate_inputs_give_no_keypoints() {
-        let opts = SiftOptions::default();
-        assert!(sift(&GrayImage::new(0, 0), &opts).is_empty());
-        assert!(sift(&GrayImage::new(1, 1), &opts).is_empty());
-        assert!(sift(&GrayImage::new(3, 300), &opts).is_empty());
-        assert!(sift(&GrayImage::from_fn(64, 64, |_, _| 0.5), &opts).is_empty());
-        let mut nan = texture(64, 64, 2, 60, None, (0.0, 0.0));
-        nan.data[100] = f32::NAN;
-        let _ = sift(&nan, &opts);
-        let img = texture(64, 64, 2, 60, None, (0.0, 0.0));
-        for bad in [
-            SiftOptions { sigma0_px: 0.0, ..opts },
-            SiftOptions {
-                scales_per_octave: 0,
-                ..opts
-            },
-            SiftOptions {
-                assumed_blur_px: f32::NAN,
-                ..opts
-            },
-            SiftOptions {
-                edge_ratio: -1.0,
-                ..opts
-            },
-        ] {
-            assert!(sift(&img, &bad).is_empty());
-        }
-        let capped = sift_detect(
-            &img,
-            &SiftOptions {
-                max_keypoints: 3,
-                ..opts
-            },
-        );
-        let all = sift_detect(&img, &opts);
-        assert!(all.len() > 3 && capped.len() == 3);
-        let strongest = all.iter().map(|k| k.response).fold(0.0, f32::max);
-        assert_eq!(capped[0].response, strongest);
-    }
-}
+#[path = "sift_tests.rs"]
+mod tests;

@@ -1,10 +1,14 @@
-//! The dataset file (`DATASET.toml`) validated: [`DatasetSpec`] and its parts, and
-//! [`load`] / [`load_str`]. Documented for users in `docs/datasets.md`; the schema and the
-//! checks are in [`crate::dataset::spec_load`].
+//! Dataset files (`DATASET.toml`), mirroring [`crate::scene`]: the serde schema ([`desc`]),
+//! the loader with all validation ([`load`](mod@load)), and the validated [`DatasetSpec`] and its parts
+//! that the generator consumes, with [`load()`] / [`load_str`]. Documented for users in
+//! `docs/datasets.md`.
 //!
 //! As in scene files, any rejected value is reported at its file, line and column with the
 //! key and what was expected, unknown keys are errors, and every key has a default (an
 //! empty file is a valid, small dataset). Ranges are written `[lo, hi]` with `lo <= hi`.
+
+pub mod desc;
+pub mod load;
 
 use crate::error::Result;
 use std::path::{Path, PathBuf};
@@ -25,6 +29,11 @@ impl Interval {
     /// `[lo, hi]`.
     pub const fn new(lo: f64, hi: f64) -> Self {
         Self { lo, hi }
+    }
+
+    /// A uniform draw in `[lo, hi]` from `d`: `lo + (hi - lo) u`, `u` 53-bit uniform.
+    pub fn draw(self, d: &mut crate::random::RandomStream) -> f64 {
+        d.between(self.lo, self.hi)
     }
 }
 
@@ -308,12 +317,7 @@ pub fn load(path: &Path) -> Result<DatasetSpec> {
 /// Validates the dataset file text `text`, reporting errors against `file` and resolving
 /// mesh and image paths against `dir`.
 pub fn load_str(text: &str, file: &Path, dir: &Path) -> Result<DatasetSpec> {
-    crate::dataset::spec_load::parse(text, file, dir)
-}
-
-/// `path` as a TOML basic string.
-pub fn toml_string(path: &Path) -> String {
-    toml::Value::String(path.to_string_lossy().into_owned()).to_string()
+    load::parse(text, file, dir)
 }
 
 #[cfg(test)]

@@ -1,109 +1,15 @@
-//! Validation of dataset files: the serde schema of `DATASET.toml` (every value spanned,
-//! unknown keys rejected) and its checks into a [`DatasetSpec`], each failure an
-//! [`Error::Input`] at the value's file, line and column naming the key and what was expected.
+//! Validation of dataset files: the [`super::desc`] schema checked into a [`DatasetSpec`], each
+//! failure an [`Error::Input`] at the value's file, line and column naming the key and what was
+//! expected.
 
-use crate::dataset::spec::*;
+use super::desc::*;
+use super::*;
 use crate::error::{Error, Result};
-use crate::scene::desc::Sp;
+use crate::scene::desc::{MaterialDesc, ObjectDesc, SceneDesc, Sp, TextureDesc, sp};
 use crate::scene::validate::{Ctx, quoted};
-use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
-// ---------------------------------------------------------------------------------------
-// Schema
-
-/// The whole dataset file.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct DatasetDesc {
-    dataset: Option<Sp<DatasetTable>>,
-    camera: Option<Sp<CameraTable>>,
-    objects: Option<Sp<ObjectsTable>>,
-    materials: Option<Sp<MaterialsTable>>,
-    lighting: Option<Sp<LightingTable>>,
-    sensor: Option<Sp<SensorTable>>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct DatasetTable {
-    seed: Option<Sp<i64>>,
-    sequences: Option<Sp<i64>>,
-    frames_per_sequence: Option<Sp<i64>>,
-    width: Option<Sp<i64>>,
-    height: Option<Sp<i64>>,
-    spp: Option<Sp<i64>>,
-    max_depth: Option<Sp<i64>>,
-    frame_rate: Option<Sp<f64>>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CameraTable {
-    focal_length_mm: Option<Sp<Vec<f64>>>,
-    sensor: Option<Sp<String>>,
-    sensor_width_mm: Option<Sp<f64>>,
-    distance_m: Option<Sp<Vec<f64>>>,
-    elevation_deg: Option<Sp<Vec<f64>>>,
-    trajectory: Option<Sp<toml::Value>>,
-    orbit_speed_deg_s: Option<Sp<Vec<f64>>>,
-    dolly_speed_m_s: Option<Sp<Vec<f64>>>,
-    random_speed_m_s: Option<Sp<Vec<f64>>>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ObjectsTable {
-    count: Option<Sp<Vec<i64>>>,
-    types: Option<Sp<Vec<Sp<String>>>>,
-    meshes: Option<Sp<Vec<Sp<String>>>>,
-    size_m: Option<Sp<Vec<f64>>>,
-    classes: Option<Sp<toml::Value>>,
-    motion_probability: Option<Sp<f64>>,
-    speed_m_s: Option<Sp<Vec<f64>>>,
-    angular_speed_deg_s: Option<Sp<Vec<f64>>>,
-    keep_mesh_materials: Option<Sp<bool>>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MaterialsTable {
-    types: Option<Sp<MaterialWeights>>,
-    roughness: Option<Sp<Vec<f64>>>,
-    texture_probability: Option<Sp<f64>>,
-    textures: Option<Sp<Vec<Sp<String>>>>,
-    images: Option<Sp<Vec<Sp<String>>>>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MaterialWeights {
-    lambertian: Option<Sp<f64>>,
-    plastic: Option<Sp<f64>>,
-    conductor: Option<Sp<f64>>,
-    mirror: Option<Sp<f64>>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct LightingTable {
-    sun_probability: Option<Sp<f64>>,
-    sun_illuminance_lux: Option<Sp<Vec<f64>>>,
-    sun_elevation_deg: Option<Sp<Vec<f64>>>,
-    sky_probability: Option<Sp<f64>>,
-    sky_luminance_nits: Option<Sp<Vec<f64>>>,
-    point_lights: Option<Sp<Vec<i64>>>,
-    point_intensity_cd: Option<Sp<Vec<f64>>>,
-    point_height_m: Option<Sp<Vec<f64>>>,
-}
-
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SensorTable {
-    preset: Option<Sp<String>>,
-}
-
-/// Parses and validates `text` (see [`crate::dataset::spec::load_str`]).
+/// Parses and validates `text` (see [`super::load_str`]).
 pub fn parse(text: &str, file: &Path, dir: &Path) -> Result<DatasetSpec> {
     let ctx = Ctx {
         file,
@@ -249,7 +155,30 @@ fn objects(v: &V, t: Option<&ObjectsTable>) -> Result<ObjectsSpec> {
         let span = t.types.as_ref().map_or(0..0, |s| s.span());
         return Err(ctx.err(span, "key `types`: expected at least one type (or a file in `meshes`)"));
     }
-    let classes = match &t.classes {
+    let classes = classes(ctx, t.classes.as_ref())?;
+    Ok(ObjectsSpec {
+        count,
+        types,
+        meshes,
+        size_m: v.range(&t.size_m, "size_m", 0.001, 1000.0, (0.3, 1.2))?,
+        classes,
+        motion_probability: v.num(
+            &t.motion_probability,
+            "motion_probability",
+            0.0,
+            1.0,
+            0.3,
+            "a probability",
+        )?,
+        speed_m_s: v.range(&t.speed_m_s, "speed_m_s", 0.0, 1000.0, (0.1, 1.0))?,
+        angular_speed_deg_s: v.range(&t.angular_speed_deg_s, "angular_speed_deg_s", 0.0, 36000.0, (0.0, 90.0))?,
+        keep_mesh_materials: t.keep_mesh_materials.as_ref().is_some_and(|b| *b.get_ref()),
+    })
+}
+
+/// `classes = "type"` (default) or a non-empty list of non-empty names.
+fn classes(ctx: &Ctx, classes: Option<&Sp<toml::Value>>) -> Result<Classes> {
+    Ok(match classes {
         None => Classes::ByType,
         Some(val) => match val.get_ref() {
             toml::Value::String(s) if s == "type" => Classes::ByType,
@@ -275,24 +204,6 @@ fn objects(v: &V, t: Option<&ObjectsTable>) -> Result<ObjectsSpec> {
                 ));
             }
         },
-    };
-    Ok(ObjectsSpec {
-        count,
-        types,
-        meshes,
-        size_m: v.range(&t.size_m, "size_m", 0.001, 1000.0, (0.3, 1.2))?,
-        classes,
-        motion_probability: v.num(
-            &t.motion_probability,
-            "motion_probability",
-            0.0,
-            1.0,
-            0.3,
-            "a probability",
-        )?,
-        speed_m_s: v.range(&t.speed_m_s, "speed_m_s", 0.0, 1000.0, (0.1, 1.0))?,
-        angular_speed_deg_s: v.range(&t.angular_speed_deg_s, "angular_speed_deg_s", 0.0, 36000.0, (0.0, 90.0))?,
-        keep_mesh_materials: t.keep_mesh_materials.as_ref().is_some_and(|b| *b.get_ref()),
     })
 }
 
@@ -316,10 +227,15 @@ fn mesh(ctx: &Ctx, p: &Sp<String>) -> Result<MeshSpec> {
             ));
         }
     };
-    let scene = probe_scene(&format!(
-        "[[object]]\ntype = \"{kind}\"\npath = {}\n",
-        toml_string(&path)
-    ))
+    let object = ObjectDesc {
+        kind: sp(kind.to_string()),
+        path: Some(sp(path.to_string_lossy().into_owned())),
+        ..Default::default()
+    };
+    let scene = probe_scene(SceneDesc {
+        object: vec![sp(object)],
+        ..Default::default()
+    })
     .map_err(|e| {
         ctx.err(
             p.span(),
@@ -358,11 +274,27 @@ fn existing(ctx: &Ctx, p: &Sp<String>, key: &str) -> Result<PathBuf> {
 /// Checks an image texture file by loading it on a quad.
 fn image(ctx: &Ctx, p: &Sp<String>) -> Result<PathBuf> {
     let path = existing(ctx, p, "images")?;
-    probe_scene(&format!(
-        "[materials.m]\ntype = \"lambertian\"\nalbedo_texture = {{ type = \"image\", path = {} }}\n\
-         [[object]]\ntype = \"quad\"\nsize = [1.0, 1.0]\nmaterial = \"m\"\n",
-        toml_string(&path)
-    ))
+    let texture = TextureDesc {
+        kind: sp("image".into()),
+        path: Some(sp(path.to_string_lossy().into_owned())),
+        ..Default::default()
+    };
+    let material = MaterialDesc {
+        kind: sp("lambertian".into()),
+        albedo_texture: Some(sp(texture)),
+        ..Default::default()
+    };
+    let quad = ObjectDesc {
+        kind: sp("quad".into()),
+        size: Some(sp(vec![1.0, 1.0])),
+        material: Some(sp("m".into())),
+        ..Default::default()
+    };
+    probe_scene(SceneDesc {
+        materials: [("m".to_string(), sp(material))].into(),
+        object: vec![sp(quad)],
+        ..Default::default()
+    })
     .map_err(|e| {
         ctx.err(
             p.span(),
@@ -372,13 +304,16 @@ fn image(ctx: &Ctx, p: &Sp<String>) -> Result<PathBuf> {
     Ok(path)
 }
 
-/// Loads a scene made of `body` and a small camera.
-fn probe_scene(body: &str) -> Result<crate::scene::Scene> {
-    let text = format!(
-        "[camera]\nposition = [0.0, 0.0, 10.0]\nlook_at = [0.0, 0.0, 0.0]\nresolution = [8, 8]\n\
-         focal_length_mm = 35.0\n{body}"
-    );
-    crate::scene::load_str(&text, Path::new("<probe>"), Path::new("."))
+/// Loads the scene `desc` with a small camera added.
+fn probe_scene(mut desc: SceneDesc) -> Result<crate::scene::Scene> {
+    desc.camera = Some(sp(crate::scene::desc::CameraDesc {
+        position: Some(sp(vec![0.0, 0.0, 10.0])),
+        look_at: Some(sp(vec![0.0, 0.0, 0.0])),
+        resolution: Some(sp(vec![8, 8])),
+        focal_length_mm: Some(sp(35.0)),
+        ..Default::default()
+    }));
+    crate::scene::load_desc(&desc, Path::new("<probe>"), Path::new("."))
 }
 
 /// The message of an error without the location in the probe scene.
@@ -393,39 +328,7 @@ fn materials(v: &V, t: Option<&MaterialsTable>) -> Result<MaterialsSpec> {
     let default = MaterialsTable::default();
     let t = t.unwrap_or(&default);
     let ctx = v.ctx;
-    let types = match &t.types {
-        None => vec![
-            (MaterialKind::Lambertian, 0.5),
-            (MaterialKind::Plastic, 0.3),
-            (MaterialKind::Conductor, 0.15),
-            (MaterialKind::Mirror, 0.05),
-        ],
-        Some(w) => {
-            let d = w.get_ref();
-            let mut out = Vec::new();
-            for (kind, val, key) in [
-                (MaterialKind::Lambertian, &d.lambertian, "lambertian"),
-                (MaterialKind::Plastic, &d.plastic, "plastic"),
-                (MaterialKind::Conductor, &d.conductor, "conductor"),
-                (MaterialKind::Mirror, &d.mirror, "mirror"),
-            ] {
-                if val.is_some() {
-                    let p = v.num(val, key, 0.0, 1e9, 0.0, "a probability weight >= 0")?;
-                    if p > 0.0 {
-                        out.push((kind, p));
-                    }
-                }
-            }
-            if out.is_empty() {
-                return Err(ctx.err(
-                    w.span(),
-                    "key `types`: expected at least one material type with a weight > 0 \
-                     (lambertian, plastic, conductor, mirror)",
-                ));
-            }
-            out
-        }
-    };
+    let types = material_types(v, t.types.as_ref())?;
     let mut images = Vec::new();
     for p in t.images.as_ref().map(|m| m.get_ref().as_slice()).unwrap_or(&[]) {
         images.push(image(ctx, p)?);
@@ -480,6 +383,45 @@ fn materials(v: &V, t: Option<&MaterialsTable>) -> Result<MaterialsSpec> {
         texture_probability,
         textures,
         images,
+    })
+}
+
+/// `types = { lambertian = w, ... }`: the kinds with weight > 0 (at least one), or the default
+/// mix.
+fn material_types(v: &V, types: Option<&Sp<MaterialWeights>>) -> Result<Vec<(MaterialKind, f64)>> {
+    let ctx = v.ctx;
+    Ok(match types {
+        None => vec![
+            (MaterialKind::Lambertian, 0.5),
+            (MaterialKind::Plastic, 0.3),
+            (MaterialKind::Conductor, 0.15),
+            (MaterialKind::Mirror, 0.05),
+        ],
+        Some(w) => {
+            let d = w.get_ref();
+            let mut out = Vec::new();
+            for (kind, val, key) in [
+                (MaterialKind::Lambertian, &d.lambertian, "lambertian"),
+                (MaterialKind::Plastic, &d.plastic, "plastic"),
+                (MaterialKind::Conductor, &d.conductor, "conductor"),
+                (MaterialKind::Mirror, &d.mirror, "mirror"),
+            ] {
+                if val.is_some() {
+                    let p = v.num(val, key, 0.0, 1e9, 0.0, "a probability weight >= 0")?;
+                    if p > 0.0 {
+                        out.push((kind, p));
+                    }
+                }
+            }
+            if out.is_empty() {
+                return Err(ctx.err(
+                    w.span(),
+                    "key `types`: expected at least one material type with a weight > 0 \
+                     (lambertian, plastic, conductor, mirror)",
+                ));
+            }
+            out
+        }
     })
 }
 

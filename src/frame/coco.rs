@@ -342,7 +342,10 @@ pub fn pad_keypoints_to_categories(file: &mut CocoFile) {
 /// Errors if any float is NaN or infinite (JSON cannot hold it), naming the image or
 /// annotation, or if the file cannot be written.
 pub fn write_coco(path: &Path, file: &CocoFile) -> Result<()> {
-    let bad = |what: String| Error::Runtime(format!("{}: cannot write COCO file: {what}", path.display()));
+    let bad = |what: String| Error::Encode {
+        path: path.to_path_buf(),
+        message: format!("cannot write COCO file: {what}"),
+    };
     for im in &file.images {
         if im.time_s.is_some_and(|t| !t.is_finite()) {
             return Err(bad(format!("image {}: time_s is not finite", im.id)));
@@ -377,7 +380,7 @@ pub fn write_coco(path: &Path, file: &CocoFile) -> Result<()> {
 pub fn read_coco(path: &Path) -> Result<CocoFile> {
     let bytes = crate::input::read_bytes(path, "COCO JSON file", crate::input::TEXT_MAX_BYTES)?;
     let file: CocoFile = serde_json::from_slice(&bytes).map_err(|e| json_error(path, &bytes, &e))?;
-    check(&file).map_err(|m| Error::Usage(format!("{}: {m}", path.display())))?;
+    check(path, &file)?;
     Ok(file)
 }
 
@@ -399,43 +402,45 @@ fn json_error(path: &Path, bytes: &[u8], e: &serde_json::Error) -> Error {
     }
 }
 
-/// The consistency checks of [`read_coco`]; the error names the entry and the problem.
-fn check(file: &CocoFile) -> std::result::Result<(), String> {
+/// The consistency checks of [`read_coco`]: an [`Error::Usage`] naming the file, the entry and
+/// the problem.
+fn check(path: &Path, file: &CocoFile) -> Result<()> {
+    let bad = |m: String| Err(Error::Usage(format!("{}: {m}", path.display())));
     let mut sizes: HashMap<u64, [u32; 2]> = HashMap::new();
     for im in &file.images {
         if sizes.insert(im.id, [im.height, im.width]).is_some() {
-            return Err(format!("image id {} appears more than once", im.id));
+            return bad(format!("image id {} appears more than once", im.id));
         }
     }
     let mut categories = HashSet::new();
     for c in &file.categories {
         if !categories.insert(c.id) {
-            return Err(format!("category id {} appears more than once", c.id));
+            return bad(format!("category id {} appears more than once", c.id));
         }
     }
     let mut ids = HashSet::new();
     for a in &file.annotations {
         let at = format!("annotation {}", a.id);
         if !ids.insert(a.id) {
-            return Err(format!("{at}: the id appears more than once"));
+            return bad(format!("{at}: the id appears more than once"));
         }
         let Some(&size) = sizes.get(&a.image_id) else {
-            return Err(format!("{at}: image_id {} is not in \"images\"", a.image_id));
+            return bad(format!("{at}: image_id {} is not in \"images\"", a.image_id));
         };
         if !categories.contains(&a.category_id) {
-            return Err(format!("{at}: category_id {} is not in \"categories\"", a.category_id));
+            return bad(format!("{at}: category_id {} is not in \"categories\"", a.category_id));
         }
         if a.segmentation.size != size {
-            return Err(format!(
+            return bad(format!(
                 "{at}: segmentation size {:?} is not image {}'s [height, width] {size:?}",
                 a.segmentation.size, a.image_id
             ));
         }
-        a.segmentation
-            .to_rle()
-            .map_err(|e| format!("{at}: segmentation: {e}"))?;
+        if let Err(e) = a.segmentation.to_rle() {
+            return bad(format!("{at}: segmentation: {e}"));
+        }
         if a.keypoints.len() % 3 != 0 {
-            return Err(format!(
+            return bad(format!(
                 "{at}: {} keypoint values are not whole (x, y, v) triplets",
                 a.keypoints.len()
             ));
