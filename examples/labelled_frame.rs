@@ -5,14 +5,11 @@
 //! cargo run --release --example labelled_frame
 //! ```
 //!
-//! This is what `camsim render --truth` and `camsim generate` write to a frame folder, kept
-//! as arrays instead.
+//! This is what `camsim render` and `camsim generate` write to a frame folder, kept as
+//! arrays instead.
 
-use camsim::FrameTruth;
 use camsim::accel::Bvh;
-use camsim::integrator::world::World;
 use camsim::progress::Silent;
-use camsim::truth::labels::SceneFeatures;
 use std::collections::BTreeSet;
 use std::path::Path;
 
@@ -26,13 +23,14 @@ fn main() -> camsim::Result<()> {
     // Frame k = 1 of the sequence, at t = k / frame_rate seconds.
     let k = 1;
     let bvh = Bvh::build(&scene.geometry);
-    let frame = camsim::render_frame_at(&scene, &bvh, k, &Silent);
-
-    // The truth is traced through the same camera (pixel centres, no noise, no blur): one
-    // `PixelTruth` per pixel, the motion fields to frames k + 1 and k - 1, and the labels.
-    let world = World::new(&scene, &bvh);
-    let features = SceneFeatures::new(&scene);
-    let truth = FrameTruth::render(&scene, &world, &features, &frame.camera, k);
+    // The colour frame (radiance, exposure, sensor) and its truth, traced through the same
+    // camera at pixel centres (no noise, no blur): one `PixelTruth` per pixel, the motion
+    // fields to frames k + 1 and k - 1, and the per-object labels.
+    let camsim::LabelledFrame { frame, truth } = camsim::render_labelled_frame(&scene, &bvh, k, &Silent);
+    println!(
+        "exposure f/{:.1}, {:.5} s, ISO {:.0}",
+        frame.choice.settings.f_number, frame.choice.settings.shutter_s, frame.choice.settings.iso
+    );
 
     // Planar depth along the optical axis, metres (infinite where a pixel sees no surface).
     let depth_z: Vec<f32> = truth.truth.depth_z();

@@ -90,6 +90,7 @@ pub use dataset::run::{GenerateOptions, GenerateReport, generate};
 pub use dataset::spec::DatasetSpec;
 pub use error::{Error, Result};
 pub use eval::{EvalOptions, Task, run as evaluate};
+pub use frame::labelled::{LabelledFrame, render_labelled_frame};
 pub use frame::truth::FrameTruth;
 pub use frame::{Frame, render_frame, render_frame_at};
 pub use progress::Progress;

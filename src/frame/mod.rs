@@ -5,7 +5,7 @@
 //!   radiance through the lens and form the sensor-plane image (camera equation), then
 //!   capture it with the sensor: a [`Frame`] in memory.
 //! - [`truth::FrameTruth`]: the frame's ground truth (truth pass, motion fields, per-object
-//!   labels, boundary maps), in memory.
+//!   labels, boundary maps), in memory; [`labelled::render_labelled_frame`] gives both.
 //! - [`bundle`]: the frame folder, the only writer and reader of its files ([`names`] lists
 //!   them); [`colour`] and [`truth`] turn a frame into the images and records it holds.
 //! - [`sequence::render_sequence`]: the frames of a scene rendered and written one by one,
@@ -23,6 +23,7 @@ pub mod annotations;
 pub mod bundle;
 pub mod coco;
 pub mod colour;
+pub mod labelled;
 pub mod meter;
 pub mod names;
 pub mod sequence;
