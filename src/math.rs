@@ -4,8 +4,10 @@
 //! Conventions: right-handed world frame with +y up; angles in radians; every direction
 //! passed in or out of these helpers is unit length unless its doc says otherwise.
 
+pub mod diff;
 pub mod ray_offset;
 
+pub use diff::{max_abs_diff, max_abs_diff_f64};
 pub use glam::{Mat3, Mat4, Quat, UVec2, Vec2, Vec3, Vec3A, Vec4, vec2, vec3};
 use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 

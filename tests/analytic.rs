@@ -5,13 +5,11 @@ use camsim::accel::Bvh;
 use camsim::integrator::path::PathTracer;
 use camsim::math::{Vec2, Vec3};
 use camsim::random::RandomStream;
-use camsim::scene::{Scene, load_str};
+use camsim::scene::Scene;
+use common::scenes::load as scene;
 use std::f32::consts::PI;
-use std::path::Path;
 
-fn scene(text: &str) -> Scene {
-    load_str(text, Path::new("<test>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
-}
+mod common;
 
 const PLANE: &str = r#"
 [camera]
@@ -144,8 +142,7 @@ fn furnace_sees_le_over_one_minus_albedo() {
     let (le, albedo) = (3.0, Vec3::new(0.5, 0.3, 0.8));
     let s = furnace(le, albedo, 64);
     // Every face must face inwards, or the camera would see black.
-    let bvh = Bvh::build(&s.geometry);
-    let film = PathTracer::new(&s, &bvh, s.render.max_depth).render(&s.render, &|_| {});
+    let film = common::scenes::film(&s, s.render.max_depth);
     let want = Vec3::splat(le) / (Vec3::ONE - albedo);
     let n = film.radiance.len() as f32;
     let mean = film.radiance.iter().copied().sum::<Vec3>() / n;
@@ -181,8 +178,7 @@ fn furnace_sees_le_over_one_minus_albedo() {
 fn furnace_without_albedo_is_exactly_the_emission() {
     // rho = 0: only the directly seen emitter contributes, with no variance at all.
     let s = furnace(5.0, Vec3::ZERO, 4);
-    let bvh = Bvh::build(&s.geometry);
-    let film = PathTracer::new(&s, &bvh, s.render.max_depth).render(&s.render, &|_| {});
+    let film = common::scenes::film(&s, s.render.max_depth);
     for p in &film.radiance {
         assert_rel(*p, Vec3::splat(5.0), 1e-6, "emission only");
     }
@@ -225,8 +221,7 @@ fn furnace_inside_a_flipped_sphere() {
          resolution = [24, 16]\nfocal_length_mm = 18.0\n\n[materials.wall]\ntype = \"lambertian\"\nalbedo = [{rho}, {rho}, {rho}]\n\n\
          [[object]]\ntype = \"sphere\"\nradius = 2.0\nsegments = 48\nrings = 24\nflip_normals = true\nmaterial = \"wall\"\nemission_nits = {le}\n"
     ));
-    let bvh = Bvh::build(&s.geometry);
-    let film = PathTracer::new(&s, &bvh, s.render.max_depth).render(&s.render, &|_| {});
+    let film = common::scenes::film(&s, s.render.max_depth);
     let want = le / (1.0 - rho);
     let n = film.radiance.len() as f32;
     let mean = film.radiance.iter().map(|p| p.y).sum::<f32>() / n;

@@ -8,9 +8,11 @@
 //! (duplicate keys unnamed, unclosed arrays reported on the next line, non-UTF-8 files
 //! exiting 1, overflowing light intensities accepted, empty meshes not naming the file).
 
+use common::camsim;
 use std::collections::BTreeSet;
 use std::path::Path;
-use std::process::{Command, Output};
+
+mod common;
 
 /// One malformed scene file.
 struct Case {
@@ -118,14 +120,6 @@ const CASES: &[Case] = &[
 ];
 
 /// Runs the `camsim` binary from the crate root.
-fn camsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the camsim binary runs")
-}
-
 /// Checks one case; returns what is wrong with camsim's answer, if anything.
 fn check(c: &Case) -> Result<(), String> {
     let rel = format!("{DIR}/{}", c.file);

@@ -6,9 +6,13 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
+
+use common::{camsim, command, s};
+
+mod common;
 
 /// The dataset of most tests: a mesh, an image texture, every trajectory, moving objects.
 fn spec_text(frames: u32, width: u32, height: u32, spp: u32) -> String {
@@ -45,26 +49,6 @@ point_lights = [0, 1]
 }
 
 /// Runs `camsim` with `args` and no job-array variables.
-fn camsim(args: &[&str]) -> Output {
-    command(args).output().expect("the camsim binary runs")
-}
-
-fn command(args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_camsim"));
-    c.args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("SLURM_ARRAY_TASK_COUNT")
-        .env_remove("SLURM_ARRAY_TASK_MIN")
-        .env_remove("SLURM_ARRAY_TASK_STEP")
-        .env_remove("JOB_COMPLETION_INDEX");
-    c
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("a UTF-8 temporary path")
-}
-
 fn ok(out: &Output) {
     assert!(
         out.status.success(),

@@ -2,10 +2,9 @@
 //! PHYSICS.md, `c = A |s - S| / s * f / (S - f)`; a defocused step edge seen through a round
 //! aperture has a 10-90 % width of 0.687 c (the edge spread function of a uniform disk).
 
-use camsim::accel::Bvh;
-use camsim::integrator::path::PathTracer;
-use camsim::scene::load_str;
-use std::path::Path;
+use common::scenes::{BLACK, film, load};
+
+mod common;
 
 /// Renders a vertical step edge (an emitting half-plane x < 0 at distance `s_m`) through a
 /// 50 mm thin lens at f/`n` focused at `focus_m`; returns the mean row profile and the pitch.
@@ -15,12 +14,10 @@ fn edge_profile(n: f32, focus_m: f32, s_m: f32, blades: Option<u32>) -> (Vec<f32
     let text = format!(
         "[render]\nspp = 512\nmax_depth = 1\nseed = 4\n\n[camera]\nmodel = \"thin_lens\"\nf_number = {n}\nfocus_distance_m = {focus_m}\n{blades}\
          position = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nresolution = [{w}, {h}]\nfocal_length_mm = 50.0\nsensor_width_mm = 36.0\n\n\
-         [materials.black]\ntype = \"lambertian\"\nalbedo = [0.0, 0.0, 0.0]\n\n\
+         {BLACK}\n\
          [[object]]\ntype = \"quad\"\nsize = [20.0, 20.0]\ntranslate = [-10.0, 0.0, -{s_m}]\nmaterial = \"black\"\nemission_nits = 1.0\n"
     );
-    let scene = load_str(&text, Path::new("<defocus>"), Path::new(".")).unwrap();
-    let bvh = Bvh::build(&scene.geometry);
-    let film = PathTracer::new(&scene, &bvh, 1).render(&scene.render, &|_| {});
+    let film = film(&load(&text), 1);
     let profile = (0..w)
         .map(|x| (0..h).map(|y| film.at(x, y).y).sum::<f32>() / h as f32)
         .collect();
@@ -99,11 +96,10 @@ fn vertex_to_edge_ratio(blades: Option<u32>) -> f64 {
     let text = format!(
         "[render]\nspp = 256\nmax_depth = 1\nseed = 8\n\n[camera]\nmodel = \"thin_lens\"\nf_number = 2.0\nfocus_distance_m = 1.0\n{blades_key}\
          position = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nresolution = [{w}, {h}]\nfocal_length_mm = 50.0\nsensor_width_mm = 1.6\n\n\
-         [materials.black]\ntype = \"lambertian\"\nalbedo = [0.0, 0.0, 0.0]\n\n\
+         {BLACK}\n\
          [[object]]\ntype = \"disk\"\nradius = 0.005\ntranslate = [0.0, 0.0, -5.0]\nmaterial = \"black\"\nemission_nits = 1.0\n"
     );
-    let scene = load_str(&text, Path::new("<bokeh>"), Path::new(".")).unwrap();
-    let film = PathTracer::new(&scene, &Bvh::build(&scene.geometry), 1).render(&scene.render, &|_| {});
+    let film = film(&load(&text), 1);
     let n = blades.unwrap_or(5) as f64;
     let sector = std::f64::consts::TAU / n;
     let (mut at_vertices, mut at_edges) = (0.0, 0.0);

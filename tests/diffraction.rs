@@ -12,8 +12,11 @@ use camsim::camera::diffraction::{
 use camsim::camera::optics;
 use camsim::camera::special::{bessel_j0, bessel_j1};
 use camsim::math::Vec3;
+use common::compare::{max_abs_diff, max_rel_err};
 use std::f64::consts::PI;
 use std::time::Instant;
+
+mod common;
 
 /// The first zero of J1 (Abramowitz & Stegun, table 9.5): the first dark ring is at
 /// `x = 3.8317`, `r = 3.8317 / pi lambda N = 1.21967 lambda N`.
@@ -390,7 +393,7 @@ fn convolution_keeps_constants_and_matches_the_definition() {
     ] {
         let k = airy_kernel(wavelength, n, pitch);
         let out = convolve(&constant, w, h, &k);
-        let worst = out.iter().map(|&v| (v - 0.37).abs()).fold(0.0f32, f32::max);
+        let worst = max_abs_diff(&out, &constant);
         assert!(worst < 1e-6, "radius {}: constant off by {worst}", k.radius_px);
     }
     // An asymmetric, unnormalised kernel on a ramp-and-noise image: direct (radius 3) and FFT
@@ -414,11 +417,7 @@ fn convolution_keeps_constants_and_matches_the_definition() {
         };
         let want = reference_convolution(&plane, w, h, &k);
         let got = convolve(&plane, w, h, &k);
-        let worst = got
-            .iter()
-            .zip(&want)
-            .map(|(&g, &e)| (g as f64 - e).abs() / e.abs().max(1.0))
-            .fold(0.0, f64::max);
+        let worst = max_rel_err(&got, &want, 1.0);
         assert!(worst < 1e-6, "radius {r}: relative error {worst}");
     }
 }

@@ -2,21 +2,20 @@
 //! off the optical axis, seen through strong barrel distortion, has its rendered centroid
 //! where the camera projects its centre, while the distortion moves it by many pixels.
 
-use camsim::accel::Bvh;
-use camsim::integrator::path::PathTracer;
 use camsim::math::{Vec2, Vec3};
-use camsim::scene::load_str;
-use std::path::Path;
+use common::scenes::{BLACK, film, load};
+
+mod common;
 
 fn centroid(distortion: &str) -> (Vec2, Vec2) {
     let text = format!(
         "[render]\nspp = 64\nmax_depth = 1\n\n[camera]\nposition = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\n\
          resolution = [320, 240]\nfocal_length_mm = 24.0\nsensor = \"full_frame\"\n{distortion}\n\n\
-         [materials.black]\ntype = \"lambertian\"\nalbedo = [0.0, 0.0, 0.0]\n\n\
+         {BLACK}\n\
          [[object]]\ntype = \"sphere\"\nradius = 0.06\ntranslate = [2.2, -1.3, -5.0]\nmaterial = \"black\"\nemission_nits = 1.0\n"
     );
-    let scene = load_str(&text, Path::new("<distortion>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
-    let film = PathTracer::new(&scene, &Bvh::build(&scene.geometry), 1).render(&scene.render, &|_| {});
+    let scene = load(&text);
+    let film = film(&scene, 1);
     let (mut sum, mut weight) = (Vec2::ZERO, 0.0);
     for y in 0..film.height {
         for x in 0..film.width {

@@ -3,17 +3,10 @@
 //! the formats of docs/evaluation.md exactly as documented), and bad prediction files are
 //! errors naming the file and line, exit code 2.
 
+use common::camsim_text as camsim;
 use std::path::Path;
-use std::process::Command;
 
-fn camsim(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_camsim")).args(args).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
 
 /// Two frames of scenes/eval.toml at 160 x 120 (a poster, boxes, balls, a floor; the camera
 /// moves in and rolls).

@@ -5,18 +5,11 @@
 //! not change the matching precision.
 
 use std::path::Path;
-use std::process::Command;
 
 use camsim::eval::dataset::{EvalDataset, FrameData};
+use common::camsim_text as camsim;
 
-fn camsim(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_camsim")).args(args).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
 
 /// 3 sequences of 2 frames at 160 x 120, boxes, quads and cylinders (many straight edges),
 /// an orbiting camera (so consecutive frames differ), 2 spp: the truth does not depend on spp.
@@ -170,7 +163,7 @@ fn predictions_made_of_the_truth_score_perfectly() {
                     if a.instance_id[i] < 2 {
                         continue; // ground or nothing
                     }
-                    let Some(b) = a.forward_map(x as f32, y as f32) else {
+                    let Some(b) = a.forward_map(glam::vec2(x as f32, y as f32)).map(<(f32, f32)>::from) else {
                         continue;
                     };
                     if !(b.0 >= 30.0 && b.0 < a.width as f32 - 30.0 && b.1 >= 0.0) {

@@ -1,23 +1,21 @@
 //! The camera equation on rendered images: a uniform-luminance emitter seen through the
 //! camera gives the sensor-plane illuminance of PHYSICS.md, and brightness follows t / N^2.
 
-use camsim::accel::Bvh;
-use camsim::frame::{Frame, render_frame};
+use camsim::frame::Frame;
 use camsim::math::{Vec2, luminance};
-use camsim::scene::load_str;
-use std::path::Path;
+use common::scenes::{BLACK, emitting_wall, frame, load};
+
+mod common;
 
 /// A camera in manual mode facing a 1000-nit emitting wall that fills its view.
 fn render(camera_keys: &str, spp: u32, seed: u32) -> Frame {
     let text = format!(
         "[render]\nspp = {spp}\nmax_depth = 1\nseed = {seed}\n\n[camera]\nexposure_mode = \"manual\"\n{camera_keys}\n\
          position = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nresolution = [64, 48]\nfocal_length_mm = 12.0\nsensor = \"full_frame\"\n\n\
-         [materials.black]\ntype = \"lambertian\"\nalbedo = [0.0, 0.0, 0.0]\n\n\
-         [[object]]\ntype = \"quad\"\nsize = [200.0, 200.0]\ntranslate = [0.0, 0.0, -5.0]\nmaterial = \"black\"\nemission_nits = 1000.0\n"
+         {}",
+        emitting_wall("1000.0")
     );
-    let scene = load_str(&text, Path::new("<exposure>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
-    let bvh = Bvh::build(&scene.geometry);
-    render_frame(&scene, &bvh, &|_| {})
+    frame(&load(&text))
 }
 
 #[test]
@@ -104,12 +102,13 @@ fn reciprocity_and_one_stop() {
 #[test]
 fn aperture_priority_meters_a_grey_card_like_a_camera() {
     // PHYSICS.md: L = 100 nits, f/2.8, ISO 100 -> t = 0.0098 s -> 1/100 s.
-    let text = "[render]\nspp = 1\nmax_depth = 1\n\n[camera]\nexposure_mode = \"aperture_priority\"\nf_number = 2.8\nmetering = \"average\"\n\
+    let text = format!(
+        "[render]\nspp = 1\nmax_depth = 1\n\n[camera]\nexposure_mode = \"aperture_priority\"\nf_number = 2.8\nmetering = \"average\"\n\
                 position = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nresolution = [32, 24]\nfocal_length_mm = 50.0\n\n\
-                [materials.black]\ntype = \"lambertian\"\nalbedo = [0.0, 0.0, 0.0]\n\n\
-                [[object]]\ntype = \"quad\"\nsize = [200.0, 200.0]\ntranslate = [0.0, 0.0, -5.0]\nmaterial = \"black\"\nemission_nits = 100.0\n";
-    let scene = load_str(text, Path::new("<meter>"), Path::new(".")).unwrap();
-    let f = render_frame(&scene, &Bvh::build(&scene.geometry), &|_| {});
+                {}",
+        emitting_wall("100.0")
+    );
+    let f = frame(&load(&text));
     assert!((f.choice.metered_luminance_nits - 100.0).abs() < 1e-3);
     assert!(
         (f.imaging.settings.shutter_s - 0.01).abs() < 1e-9,
@@ -127,11 +126,10 @@ fn diffraction_spreads_a_point_more_when_stopped_down_and_keeps_its_flux() {
         let text = format!(
             "[render]\nspp = 16\nmax_depth = 1\n\n[camera]\nexposure_mode = \"manual\"\nf_number = {n}\nshutter_s = 0.01\ndiffraction = {diffraction}\n\
              position = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nresolution = [129, 129]\nfocal_length_mm = 50.0\nsensor_width_mm = 0.258\n\n\
-             [materials.black]\ntype = \"lambertian\"\nalbedo = [0.0, 0.0, 0.0]\n\n\
+             {BLACK}\n\
              [[object]]\ntype = \"disk\"\nradius = 0.00002\ntranslate = [0.0, 0.0, -1.0]\nmaterial = \"black\"\nemission_nits = 1.0\n"
         );
-        let s = load_str(&text, Path::new("<airy>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
-        render_frame(&s, &Bvh::build(&s.geometry), &|_| {})
+        frame(&load(&text))
     };
     let spread = |f: &Frame| {
         let (total, centre) = (

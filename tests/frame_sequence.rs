@@ -5,7 +5,7 @@
 use camsim::frame::bundle::{FrameFolder, is_frame_folder};
 use camsim::frame::names::{ANNOTATIONS_JSON, frame_dir_name};
 use camsim::frame::sequence::{ProgressUnit, SequenceOptions, render_sequence};
-use camsim::scene::{Scene, load_str};
+use camsim::scene::Scene;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -38,8 +38,10 @@ position = [1.0, 3.0, 2.0]
 intensity_cd = 100.0
 "#;
 
+mod common;
+
 fn scene() -> Scene {
-    load_str(SCENE, Path::new("<sequence>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
+    common::scenes::load(SCENE)
 }
 
 /// Names in `dir` that start with `.` (temporaries), recursively.

@@ -11,17 +11,12 @@ use camsim::scene::load_str;
 use camsim::scene::mesh::TriMesh;
 use obvhs::triangle::Triangle;
 use std::path::Path;
-use std::process::Command;
+
+use common::camsim;
+
+mod common;
 
 const MINIMAL: &str = include_str!("data/good/minimal.toml");
-
-fn camsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the camsim binary runs")
-}
 
 /// minimal.toml with its sphere's `radius = 0.5` line replaced by `lines`.
 fn minimal_with(lines: &str) -> String {

@@ -4,15 +4,18 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+use common::scenes::emitting_wall;
+
+mod common;
+
 /// A camera facing an emitting wall of `nits` that fills its view, with the `[camera]`
 /// exposure keys `exposure_keys`.
 fn wall_scene(exposure_keys: &str, nits: f64) -> String {
     format!(
         "[render]\nspp = 4\nmax_depth = 1\n\n[camera]\n{exposure_keys}\n\
          position = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nresolution = [64, 48]\nfocal_length_mm = 50.0\n\n\
-         [materials.black]\ntype = \"lambertian\"\nalbedo = [0.0, 0.0, 0.0]\n\n\
-         [[object]]\ntype = \"quad\"\nsize = [200.0, 200.0]\ntranslate = [0.0, 0.0, -5.0]\nmaterial = \"black\"\n\
-         emission_nits = {nits:?}\n"
+         {}",
+        emitting_wall(&format!("{nits:?}"))
     )
 }
 

@@ -1,11 +1,10 @@
 //! Motion blur and rolling shutter against PHYSICS.md: streak length `(f v / Z) T / pitch`
 //! with the flux conserved, and rolling-shutter skew `u_dot * t_row` per row.
 
-use camsim::accel::Bvh;
 use camsim::film::Film;
-use camsim::frame::render_frame;
-use camsim::scene::load_str;
-use std::path::Path;
+use common::scenes::{BLACK, frame, load};
+
+mod common;
 
 /// A 50 mm pinhole with 5 um pixels 20 m from an emitting quad of `size` metres that moves
 /// along +x at `speed` m/s (centred on the axis at t = 0); manual exposure of `shutter_s`.
@@ -22,7 +21,7 @@ fn render(size: [f32; 2], speed: f32, shutter_s: f64, extra_camera: &str, w: u32
     let text = format!(
         "[render]\nspp = {spp}\nmax_depth = 2\nseed = 9\n\n[camera]\nexposure_mode = \"manual\"\nf_number = 4.0\nshutter_s = {shutter_s}\n{extra_camera}\n\
          position = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nresolution = [{w}, {h}]\nfocal_length_mm = 50.0\nsensor_width_mm = {sensor_w}\n\n\
-         [materials.black]\ntype = \"lambertian\"\nalbedo = [0.0, 0.0, 0.0]\n\n\
+         {BLACK}\n\
          [[object]]\ntype = \"quad\"\nsize = [{}, {}]\n{keys}\nmaterial = \"black\"\n\n\
          [[light]]\ntype = \"point\"\nposition = [0.0, 0.0, 0.0]\nintensity_cd = 0.0\n",
         size[0], size[1]
@@ -35,9 +34,7 @@ fn render(size: [f32; 2], speed: f32, shutter_s: f64, extra_camera: &str, w: u32
             "[[light]]\ntype = \"point\"\nposition = [0.0, 0.0, 0.0]\nintensity_cd = 0.0\n",
             "[[light]]\ntype = \"sun\"\ndirection = [0.0, 0.0, -1.0]\nilluminance_lux = 1000.0\n",
         );
-    let scene = load_str(&text, Path::new("<motion>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
-    let bvh = Bvh::build(&scene.geometry);
-    render_frame(&scene, &bvh, &|_| {}).film
+    frame(&load(&text)).film
 }
 
 fn column_profile(film: &Film) -> Vec<f64> {

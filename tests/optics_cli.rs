@@ -1,13 +1,10 @@
 //! `camsim optics`: the printed thin-lens figures and the usage errors (exit code 2).
 
-use std::process::{Command, Output};
+use common::camsim;
+use common::compare::close;
+use std::process::Output;
 
-fn camsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(args)
-        .output()
-        .expect("run camsim")
-}
+mod common;
 
 /// The first number after `label:` on the line that starts with `label`.
 fn value(stdout: &str, label: &str) -> f64 {
@@ -20,11 +17,6 @@ fn value(stdout: &str, label: &str) -> f64 {
         .next()
         .and_then(|w| w.trim_end_matches(',').parse().ok())
         .unwrap_or_else(|| panic!("no number in `{line}`"))
-}
-
-#[track_caller]
-fn close(a: f64, b: f64, tol: f64) {
-    assert!((a - b).abs() <= tol, "{a} vs {b} (tolerance {tol})");
 }
 
 #[test]

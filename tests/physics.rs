@@ -5,19 +5,10 @@
 use camsim::camera::exposure::*;
 use camsim::camera::metering::{MeteringPattern, meter};
 use camsim::camera::optics::*;
+use common::compare::{close, rel};
 use std::f64::consts::PI;
 
-/// `|a - b| <= tol`.
-#[track_caller]
-fn close(a: f64, b: f64, tol: f64) {
-    assert!((a - b).abs() <= tol, "{a} vs {b} (tolerance {tol})");
-}
-
-/// `|a - b| <= rel |b|`.
-#[track_caller]
-fn rel(a: f64, b: f64, rel: f64) {
-    assert!((a - b).abs() <= rel * b.abs(), "{a} vs {b} (relative tolerance {rel})");
-}
+mod common;
 
 fn settings(f_number: f64, shutter_s: f64, iso: f64) -> ExposureSettings {
     ExposureSettings {

@@ -1,23 +1,25 @@
 //! The sensor in the frame pipeline: a uniform wall photographed through the camera lands
 //! on the EMVA 1288 mean and variance predicted from its sensor-plane exposure.
 
-use camsim::accel::Bvh;
 use camsim::camera::exposure::PHOTONS_PER_UM2_PER_LUX_S_555NM;
-use camsim::frame::render_frame;
 use camsim::math::luminance;
-use camsim::scene::load_str;
 use camsim::sensor::pipeline::params_for_pixel;
-use std::path::Path;
+use common::compare::mean as mean_of;
+use common::scenes::{emitting_wall, frame, load};
+
+mod common;
 
 #[test]
 fn uniform_wall_gives_the_emva_mean_and_variance() {
-    let text = "[render]\nspp = 1\nmax_depth = 1\nseed = 2\n\n[camera]\nexposure_mode = \"manual\"\nf_number = 4.0\nshutter_s = 0.01\niso = 100\n\
+    let text = format!(
+        "[render]\nspp = 1\nmax_depth = 1\nseed = 2\n\n[camera]\nexposure_mode = \"manual\"\nf_number = 4.0\nshutter_s = 0.01\niso = 100\n\
                 natural_vignetting = false\nposition = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nresolution = [64, 64]\nfocal_length_mm = 35.0\n\
                 sensor_width_mm = 0.32\n\n[sensor]\npreset = \"emva_example\"\n\n\
-                [materials.black]\ntype = \"lambertian\"\nalbedo = [0.0, 0.0, 0.0]\n\n\
-                [[object]]\ntype = \"quad\"\nsize = [200.0, 200.0]\ntranslate = [0.0, 0.0, -5.0]\nmaterial = \"black\"\nemission_nits = 600.0\n";
-    let scene = load_str(text, Path::new("<sensor>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
-    let frame = render_frame(&scene, &Bvh::build(&scene.geometry), &|_| {});
+                {}",
+        emitting_wall("600.0")
+    );
+    let scene = load(&text);
+    let frame = frame(&scene);
     let raw = frame.raw.as_ref().expect("a real sensor gives raw data");
     // 5 um pixels (0.32 mm / 64), the preset's own pitch or scaled to it.
     let pitch = frame.camera.pixel_pitch_um() as f64;
@@ -27,7 +29,7 @@ fn uniform_wall_gives_the_emva_mean_and_variance() {
     let want_mean = params.mean_dn(photons, 1, 100.0, 0.01);
     let want_var = params.variance_dn2(photons, 1, 100.0, 0.01);
     let n = raw.dn.len() as f64;
-    let mean = raw.dn.iter().map(|&d| d as f64).sum::<f64>() / n;
+    let mean = mean_of(raw.dn.iter().map(|&d| d as f64));
     let var = raw.dn.iter().map(|&d| (d as f64 - mean).powi(2)).sum::<f64>() / (n - 1.0);
     // The mean's standard error is sqrt(var / n); the variance's relative standard error is
     // sqrt(2 / (n - 1)) (2.2 % at 4096 pixels): 4 sigma each. PRNU (a fixed pattern) adds to
@@ -44,7 +46,7 @@ fn uniform_wall_gives_the_emva_mean_and_variance() {
         (var / want_var - 1.0).abs() < 4.0 * (2.0 / (n - 1.0)).sqrt(),
         "variance {var}, EMVA {want_var}"
     );
-    let expected = raw.expected_dn.iter().map(|&d| d as f64).sum::<f64>() / n;
+    let expected = mean_of(raw.expected_dn.iter().map(|&d| d as f64));
     assert!(
         (expected - want_mean).abs() < 0.5,
         "expected.exr {expected} vs {want_mean}"
@@ -59,7 +61,7 @@ fn illuminant_white_balance_and_colour_matrix_from_the_scene_file() {
                 [materials.grey]\ntype = \"lambertian\"\nalbedo = [0.5, 0.5, 0.5]\n\n[[object]]\ntype = \"plane\"\nsize = [10.0, 10.0]\nmaterial = \"grey\"\n\n\
                 [[light]]\ntype = \"sun\"\ndirection = [0.0, -1.0, 0.0]\nilluminance_lux = 1000.0\ncolor = [1.0, 0.8, 0.6]\n\n\
                 [[light]]\ntype = \"point\"\nposition = [0.0, 1.0, 0.0]\nintensity_cd = 1.0\ncolor = [0.2, 0.2, 1.0]\n";
-    let scene = load_str(text, Path::new("<wb>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
+    let scene = load(text);
     let dev = &scene.sensor.development;
     // The sun is by far the brightest light: its colour comes out neutral.
     let camsim::sensor::response::WhiteBalance::Gains(g) = dev.white_balance else {

@@ -10,19 +10,13 @@
 //!   78 / 100 lux s at the base ISO), not at 78 / 50 = 1.56 lux s.
 //! - `slowest_shutter_s = 0.016666666` is 1/60 s; `shutter_s = 0.01` is written as 0.01.
 
-use camsim::accel::Bvh;
 use camsim::camera::exposure::{AutoIso, ExposureMode, ExposureSettings, choose_exposure};
-use camsim::frame::render_frame;
-use camsim::scene::{Scene, load_str};
+use camsim::scene::Scene;
 use camsim::sensor::presets::preset;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use common::compare::mean as mean_of;
+use common::scenes::{emitting_wall, frame, load};
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("camsim-sensor-iso-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
 
 /// A 16 x 16 camera at the emva_example's own pixel pitch (so its figures hold per pixel)
 /// looking at an emitting wall of `nits`, manual at f/4 and 1/100 s.
@@ -32,24 +26,19 @@ fn wall_scene(iso: f64, nits: f64) -> String {
         "[render]\nspp = 1\nmax_depth = 1\n\n[camera]\nexposure_mode = \"manual\"\nf_number = 4.0\nshutter_s = 0.01\niso = {iso}\n\
          natural_vignetting = false\nposition = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nresolution = [16, 16]\nfocal_length_mm = 35.0\n\
          sensor_width_mm = {:.17}\n\n[sensor]\npreset = \"emva_example\"\n\n\
-         [materials.black]\ntype = \"lambertian\"\nalbedo = [0.0, 0.0, 0.0]\n\n\
-         [[object]]\ntype = \"quad\"\nsize = [200.0, 200.0]\ntranslate = [0.0, 0.0, -5.0]\nmaterial = \"black\"\nemission_nits = {nits}\n",
-        16.0 * pitch_um / 1000.0
+         {}",
+        16.0 * pitch_um / 1000.0,
+        emitting_wall(&nits.to_string())
     )
-}
-
-fn load(text: &str) -> Scene {
-    load_str(text, Path::new("<sensor iso>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Renders `scene` and writes its frame; returns the parsed camera.json, its text and the
 /// frame.
-fn render(scene: &Scene, name: &str) -> (serde_json::Value, String, camsim::frame::Frame) {
-    let frame = render_frame(scene, &Bvh::build(&scene.geometry), &|_| {});
-    let dir = temp_dir(name);
-    camsim::frame::bundle::write_colour(&dir, &frame, &scene.sensor, 0.0).expect("frame written");
-    let text = std::fs::read_to_string(dir.join("camera.json")).unwrap();
-    std::fs::remove_dir_all(&dir).ok();
+fn render(scene: &Scene) -> (serde_json::Value, String, camsim::frame::Frame) {
+    let frame = frame(scene);
+    let dir = common::temp_dir();
+    camsim::frame::bundle::write_colour(dir.path(), &frame, &scene.sensor, 0.0).expect("frame written");
+    let text = std::fs::read_to_string(dir.path().join("camera.json")).unwrap();
     (serde_json::from_str(&text).unwrap(), text, frame)
 }
 
@@ -57,7 +46,7 @@ fn render(scene: &Scene, name: &str) -> (serde_json::Value, String, camsim::fram
 fn emva_example_at_iso_100_has_k_0_25_in_camera_json_and_in_camsim_emva() {
     let scene = load(&wall_scene(100.0, 600.0));
     assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
-    let (json, _, _) = render(&scene, "k");
+    let (json, _, _) = render(&scene);
     let s = &json["sensor"];
     let k = s["system_gain_dn_per_e"].as_f64().unwrap();
     // The camera's pitch is the preset's to f32 precision (~1e-7): K scales with 1 / pitch^2.
@@ -67,16 +56,19 @@ fn emva_example_at_iso_100_has_k_0_25_in_camera_json_and_in_camsim_emva() {
 
     // camsim emva at the ISO camera.json names configures and measures the same K.
     let iso = json["exposure"]["iso"].as_f64().unwrap();
-    let dir = temp_dir("emva");
-    let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(["emva", "--sensor", "emva_example", "--iso", &iso.to_string(), "--out"])
-        .arg(&dir)
-        .output()
-        .expect("camsim runs");
+    let dir = common::temp_dir();
+    let out = common::camsim(&[
+        "emva",
+        "--sensor",
+        "emva_example",
+        "--iso",
+        &iso.to_string(),
+        "--out",
+        common::s(dir.path()),
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let emva: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("emva.json")).unwrap()).unwrap();
-    std::fs::remove_dir_all(&dir).ok();
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("emva.json")).unwrap()).unwrap();
     let r = &emva["results"]["system_gain_dn_per_e"];
     assert!((r["configured"].as_f64().unwrap() / k - 1.0).abs() < 1e-6, "{r}");
     // The photon-transfer slope at 40 000 pixels: within the 3 % tests/emva.rs allows.
@@ -96,7 +88,7 @@ fn below_base_iso_the_full_well_sets_the_saturation_exposure_and_the_plateau() {
         "{:?}",
         scene.warnings
     );
-    let (json, _, frame) = render(&scene, "below");
+    let (json, _, frame) = render(&scene);
     let h_sat = json["exposure"]["saturation_exposure_lux_s"].as_f64().unwrap();
     let want_h = 20_000.0 / 16_124.0 * 0.78;
     assert!(
@@ -115,7 +107,7 @@ fn below_base_iso_the_full_well_sets_the_saturation_exposure_and_the_plateau() {
         &raw.dn[..8]
     );
     let n = raw.dn.len() as f64;
-    let mean = raw.dn.iter().map(|&d| d as f64).sum::<f64>() / n;
+    let mean = mean_of(raw.dn.iter().map(|&d| d as f64));
     let se = (0.25f64.powi(2) + 1.0 / 12.0).sqrt() / n.sqrt();
     assert!((mean - 2564.0).abs() < 4.0 * se, "plateau {mean} DN");
 
@@ -129,7 +121,7 @@ fn below_base_iso_the_full_well_sets_the_saturation_exposure_and_the_plateau() {
 
     // At the base ISO the ADC clips first, at 78 / ISO, and the plateau is the ADC's end.
     let scene = load(&wall_scene(100.0, 30_000.0));
-    let (json, _, frame) = render(&scene, "base");
+    let (json, _, frame) = render(&scene);
     let h_sat = json["exposure"]["saturation_exposure_lux_s"].as_f64().unwrap();
     assert!((h_sat / 0.78 - 1.0).abs() < 1e-6, "{h_sat}");
     assert!(frame.raw.unwrap().dn.iter().all(|&d| d == 4095));
@@ -138,7 +130,7 @@ fn below_base_iso_the_full_well_sets_the_saturation_exposure_and_the_plateau() {
 #[test]
 fn camera_json_writes_the_given_settings_as_given() {
     let text = wall_scene(100.0, 600.0).replace("f_number = 4.0", "f_number = 5.6");
-    let (json, raw, _) = render(&load(&text), "given");
+    let (json, raw, _) = render(&load(&text));
     assert!(raw.contains("\"shutter_s\": 0.01,"), "{raw}");
     assert!(raw.contains("\"f_number\": 5.6,"), "{raw}");
     assert_eq!(json["exposure"]["shutter_s"].as_f64().unwrap(), 0.01);

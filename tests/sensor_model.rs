@@ -8,11 +8,9 @@ use camsim::sensor::model::{SensorParams, photons_per_pixel};
 use camsim::sensor::noise::{CaptureSettings, Injectors, POISSON_INVERSION_MAX_MEAN, capture, poisson};
 use camsim::sensor::presets::{PRESET_NAMES, preset};
 
-/// `|a - b| <= tol`.
-#[track_caller]
-fn close(a: f64, b: f64, tol: f64) {
-    assert!((a - b).abs() <= tol, "{a} vs {b} (tolerance {tol})");
-}
+use common::compare::close;
+
+mod common;
 
 /// Sample mean and (n - 1) variance.
 fn stats(v: impl Iterator<Item = f64> + Clone) -> (f64, f64, usize) {

@@ -17,17 +17,15 @@ use camsim::accel::Bvh;
 use camsim::film::Film;
 use camsim::integrator::path::PathTracer;
 use camsim::math::Vec2;
-use camsim::scene::{RenderSettings, Scene, load_str};
-use std::path::Path;
+use camsim::scene::{RenderSettings, Scene};
+use common::scenes::load as scene;
+
+mod common;
 
 /// Samples per pixel of every render here.
 const SPP: u32 = 256;
 /// Degrees of freedom of the two-render z score.
 const NU: f64 = 2.0 * (SPP as f64 - 1.0);
-
-fn scene(text: &str) -> Scene {
-    load_str(text, Path::new("<translated>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}\n{text}"))
-}
 
 fn render(scene: &Scene, seed: u64) -> Film {
     let bvh = Bvh::build(&scene.geometry);

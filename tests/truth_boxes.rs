@@ -4,19 +4,12 @@
 //! different keypoint counts carry their own keypoint names, skeleton and OKS sigmas, so a
 //! keypoint evaluation can run per category.
 
-use camsim::accel::Bvh;
 use camsim::frame::annotations::SequenceAnnotations;
 use camsim::frame::coco::{KPT_OKS_SIGMA, read_coco};
-use camsim::frame::truth::FrameTruth;
-use camsim::integrator::world::World;
-use camsim::scene::{Scene, load_str};
-use camsim::truth::labels::SceneFeatures;
+use common::scenes::{load as scene, truth};
 use glam::DVec3;
-use std::path::Path;
 
-fn scene(text: &str) -> Scene {
-    load_str(text, Path::new("<boxes>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
-}
+mod common;
 
 /// A ball of radius 0.5 m, 5 m in front of a 160 x 120 camera, on its optical axis.
 const BALL: &str = r#"
@@ -44,9 +37,7 @@ material = "grey"
 #[test]
 fn amodal_box_is_the_projected_extent_and_the_visible_box_covers_pixel_squares() {
     let scene = scene(BALL);
-    let bvh = Bvh::build(&scene.geometry);
-    let world = World::new(&scene, &bvh);
-    let ft = FrameTruth::render(&scene, &world, &SceneFeatures::new(&scene), &scene.camera, 0);
+    let (ft, _) = truth(&scene);
     let ball = &ft.objects[0];
     let a = ball.bbox_amodal.unwrap();
     let b = ball.bbox_visible.unwrap();
@@ -156,10 +147,7 @@ material = "grey"
 #[test]
 fn coco_categories_carry_their_own_keypoints_skeleton_and_sigmas() {
     let scene = scene(CATEGORIES);
-    let bvh = Bvh::build(&scene.geometry);
-    let world = World::new(&scene, &bvh);
-    let features = SceneFeatures::new(&scene);
-    let ft = FrameTruth::render(&scene, &world, &features, &scene.camera, 0);
+    let (ft, features) = truth(&scene);
     let dir = tempfile::tempdir().unwrap();
     let mut annotations = SequenceAnnotations::new(&scene, &features, "categories");
     annotations.add("", &ft);

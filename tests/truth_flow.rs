@@ -7,9 +7,11 @@ use camsim::accel::Bvh;
 use camsim::integrator::truth::{OCCLUDED, OUT_OF_VIEW, Truth, TruthOptions, pixel_motion, trace_pixel};
 use camsim::integrator::world::World;
 use camsim::math::{Vec2, Vec3};
-use camsim::scene::{Scene, load_str};
+use camsim::scene::Scene;
+use common::scenes::load as scene;
 use glam::{DMat3, DMat4, DVec3};
-use std::path::Path;
+
+mod common;
 
 /// A camera that pans, rises and turns; a box that slides and spins; a static sphere and
 /// floor; the sky (background) in the upper part of the view.
@@ -56,10 +58,6 @@ type = "sun"
 direction = [0.2, -1.0, -0.3]
 illuminance_lux = 20000.0
 "#;
-
-fn scene(text: &str) -> Scene {
-    load_str(text, Path::new("<truth>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
-}
 
 fn k_inverse(cam: &camsim::camera::Camera) -> (DMat3, DMat3) {
     let k = DMat3::from_cols(

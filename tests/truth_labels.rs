@@ -13,14 +13,11 @@ use camsim::frame::truth::FrameTruth;
 use camsim::integrator::truth::{Truth, TruthOptions};
 use camsim::integrator::world::World;
 use camsim::math::{Vec2, Vec3, luminance};
-use camsim::scene::{Scene, load_str};
 use camsim::truth::labels::SceneFeatures;
+use common::scenes::{load as scene, truth};
 use glam::DVec2;
-use std::path::Path;
 
-fn scene(text: &str) -> Scene {
-    load_str(text, Path::new("<labels>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
-}
+mod common;
 
 /// Where a row's profile first crosses 0.5 going right from `x0`, interpolated between pixel
 /// centres; `None` when it does not.
@@ -172,10 +169,7 @@ illuminance_lux = 20000.0
 #[test]
 fn coco_masks_boxes_and_keypoints_agree_with_the_truth() {
     let scene = scene(OBJECTS);
-    let bvh = Bvh::build(&scene.geometry);
-    let world = World::new(&scene, &bvh);
-    let features = SceneFeatures::new(&scene);
-    let ft = FrameTruth::render(&scene, &world, &features, &scene.camera, 0);
+    let (ft, features) = truth(&scene);
     let dir = tempfile::tempdir().unwrap();
     let mut annotations = SequenceAnnotations::new(&scene, &features, "objects");
     annotations.add("", &ft);
@@ -290,10 +284,7 @@ fn coco_masks_boxes_and_keypoints_agree_with_the_truth() {
 #[test]
 fn coco_from_a_frame_folder_read_back_equals_coco_from_memory() {
     let scene = scene(OBJECTS);
-    let bvh = Bvh::build(&scene.geometry);
-    let world = World::new(&scene, &bvh);
-    let features = SceneFeatures::new(&scene);
-    let ft = FrameTruth::render(&scene, &world, &features, &scene.camera, 0);
+    let (ft, features) = truth(&scene);
     let dir = tempfile::tempdir().unwrap();
     write_truth(dir.path(), &ft).unwrap();
     let folder = FrameFolder::new(dir.path());

@@ -3,17 +3,12 @@
 //! a keyframed camera aimed with `look_at` keeps the (interpolated) target on its principal
 //! point between keys, not only on them.
 
-use camsim::accel::Bvh;
-use camsim::frame::truth::FrameTruth;
-use camsim::integrator::world::World;
 use camsim::math::{Vec3, luminance};
-use camsim::scene::{Scene, load_str};
-use camsim::truth::labels::SceneFeatures;
+use camsim::scene::load_str;
+use common::scenes::{frame, load as scene, truth};
 use std::path::Path;
 
-fn scene(text: &str) -> Scene {
-    load_str(text, Path::new("<time>"), Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
-}
+mod common;
 
 /// An emitting ball (radius 0.6 m, 5 m away) crossing the upper part of a rolling-shutter
 /// view: the camera tracks past it at 50 m/s, rows read 2e-4 s apart; a 10 us exposure (no
@@ -69,10 +64,8 @@ fn rolling_shutter_labels_per_row_match_the_image() {
     for truth_time in ["truth_time = \"row\"", "truth_time = \"frame\"", ""] {
         let scene = scene(&ball(truth_time));
         assert_eq!(scene.camera.truth_per_row, truth_time.contains("row"));
-        let bvh = Bvh::build(&scene.geometry);
-        let frame = camsim::frame::render_frame(&scene, &bvh, &|_| {});
-        let world = World::new(&scene, &bvh);
-        let ft = FrameTruth::render(&scene, &world, &SceneFeatures::new(&scene), &scene.camera, 0);
+        let frame = frame(&scene);
+        let (ft, _) = truth(&scene);
         let w = ft.truth.width as usize;
         // The image: the emitter's covered fraction of each pixel (box filter, 64 spp).
         let (ix, iy, area) = centroid(w, frame.film.radiance.iter().map(|&l| luminance(l) as f64 / 100.0));

@@ -146,6 +146,7 @@ fn image_corners(data: &FrameData) -> Vec<(f32, f32)> {
     let segments: Vec<[[f32; 2]; 2]> = data.objects.iter().flat_map(|o| o.lines.iter().copied()).collect();
     data.visible_keypoints()
         .into_iter()
+        .map(<(f32, f32)>::from)
         .filter(|&(u, v)| {
             let dirs: Vec<(f32, f32)> = segments
                 .iter()
@@ -424,7 +425,10 @@ fn ncc_finds_patches_under_a_brightness_change() {
         (120, 140),
         (200, 140),
     ] {
-        let (tx, ty) = a.forward_map(x as f32, y as f32).expect("the plane stays in view");
+        let (tx, ty) = a
+            .forward_map(glam::vec2(x as f32, y as f32))
+            .expect("the plane stays in view")
+            .into();
         let patch = camsim::vision::gray::GrayImage::from_fn(31, 31, |i, j| {
             a.gray.get((x - 15 + i as i64) as usize, (y - 15 + j as i64) as usize)
         });

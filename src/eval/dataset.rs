@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::frame::bundle::{FrameFolder, is_frame_folder};
 use crate::frame::names::*;
+use crate::math::Vec2;
 use crate::truth::labels::ObjectTruth;
 use crate::vision::gray::GrayImage;
 
@@ -222,23 +223,25 @@ impl FrameData {
         })
     }
 
-    /// Where the surface point seen at the continuous position `(x, y)` is in the next frame,
+    /// Where the surface point seen at the continuous position `p` (pixels, pixel centre
+    /// `(0, 0)` at the top-left) is in the next frame,
     /// through the truth motion field; `None` where it is hidden or out of view there, outside
     /// this image, or behind the camera. The flow is interpolated bilinearly between the four
     /// surrounding pixel centres when they all see the same instance and are all visible in
     /// the next frame, else taken from the nearest pixel.
-    pub fn forward_map(&self, x: f32, y: f32) -> Option<(f32, f32)> {
-        self.map_through(&self.flow_fwd, &self.occlusion_fwd, x, y)
+    pub fn forward_map(&self, p: Vec2) -> Option<Vec2> {
+        self.map_through(&self.flow_fwd, &self.occlusion_fwd, p)
     }
 
     /// The same as [`FrameData::forward_map`] towards the previous frame.
-    pub fn backward_map(&self, x: f32, y: f32) -> Option<(f32, f32)> {
-        self.map_through(&self.flow_bwd, &self.occlusion_bwd, x, y)
+    pub fn backward_map(&self, p: Vec2) -> Option<Vec2> {
+        self.map_through(&self.flow_bwd, &self.occlusion_bwd, p)
     }
 
-    fn map_through(&self, flow: &(Vec<f32>, Vec<f32>), occlusion: &[u32], x: f32, y: f32) -> Option<(f32, f32)> {
+    fn map_through(&self, flow: &(Vec<f32>, Vec<f32>), occlusion: &[u32], p: Vec2) -> Option<Vec2> {
         let (w, h) = (self.width, self.height);
-        let nearest = self.nearest_pixel(x, y)?;
+        let (x, y) = (p.x, p.y);
+        let nearest = self.nearest_pixel(p)?;
         if occlusion[nearest] != 0 {
             return None;
         }
@@ -262,7 +265,7 @@ impl FrameData {
         } else {
             (fu[nearest], fv[nearest])
         };
-        (du.is_finite() && dv.is_finite()).then_some((x + du, y + dv))
+        (du.is_finite() && dv.is_finite()).then_some(Vec2::new(x + du, y + dv))
     }
 
     /// Pixels where a detection cannot be called right or wrong by this truth: the surfaces
@@ -286,30 +289,32 @@ impl FrameData {
             .collect()
     }
 
-    /// The index (`y * width + x`) of the pixel whose area holds `(x, y)`, or `None` outside
-    /// the image.
-    pub fn nearest_pixel(&self, x: f32, y: f32) -> Option<usize> {
-        self.in_image(x, y)
-            .then(|| (y.round() as usize).min(self.height - 1) * self.width + (x.round() as usize).min(self.width - 1))
+    /// The index (`y * width + x`) of the pixel whose area holds `p` (pixels, pixel centre
+    /// `(0, 0)` at the top-left), or `None` outside the image.
+    pub fn nearest_pixel(&self, p: Vec2) -> Option<usize> {
+        self.in_image(p).then(|| {
+            (p.y.round() as usize).min(self.height - 1) * self.width + (p.x.round() as usize).min(self.width - 1)
+        })
     }
 
-    /// True when the pixel nearest to `(x, y)` is in `mask` (false outside the image).
-    pub fn at(&self, mask: &[bool], x: f32, y: f32) -> bool {
-        self.nearest_pixel(x, y).is_some_and(|i| mask[i])
+    /// True when the pixel nearest to `p` is in `mask` (false outside the image).
+    pub fn at(&self, mask: &[bool], p: Vec2) -> bool {
+        self.nearest_pixel(p).is_some_and(|i| mask[i])
     }
 
     /// Every visible keypoint of every object, pixels.
-    pub fn visible_keypoints(&self) -> Vec<(f32, f32)> {
+    pub fn visible_keypoints(&self) -> Vec<Vec2> {
         self.objects
             .iter()
             .flat_map(|o| o.keypoints.iter())
             .filter(|k| k.visible)
-            .filter_map(|k| k.pixel.map(|[u, v]| (u, v)))
+            .filter_map(|k| k.pixel.map(Vec2::from))
             .collect()
     }
 
-    /// True when `(x, y)` lies inside the image `[-0.5, W - 0.5) x [-0.5, H - 0.5)`.
-    pub fn in_image(&self, x: f32, y: f32) -> bool {
-        x >= -0.5 && y >= -0.5 && x < self.width as f32 - 0.5 && y < self.height as f32 - 0.5
+    /// True when `p` (pixels, pixel centre `(0, 0)` at the top-left) lies inside the image
+    /// `[-0.5, W - 0.5) x [-0.5, H - 0.5)`.
+    pub fn in_image(&self, p: Vec2) -> bool {
+        p.x >= -0.5 && p.y >= -0.5 && p.x < self.width as f32 - 0.5 && p.y < self.height as f32 - 0.5
     }
 }

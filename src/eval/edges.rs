@@ -83,6 +83,24 @@ pub struct EdgesState {
     kept: Vec<(String, FrameData, GrayImage)>,
 }
 
+impl Default for EdgesState {
+    /// camsim's own map (no sweep), nothing scored yet, no dataset folder.
+    fn default() -> Self {
+        Self {
+            bench: EdgeBenchmarkOptions {
+                normalise_by_max: false,
+                thresholds: THRESHOLDS,
+                ..Default::default()
+            },
+            canny: CannyOptions::default(),
+            sweep: None,
+            per_image: Vec::new(),
+            root: PathBuf::new(),
+            kept: Vec::new(),
+        }
+    }
+}
+
 impl Task for Edges {
     type Frame = ();
     type State = EdgesState;
@@ -104,16 +122,9 @@ impl Task for Edges {
             Some(pred) => Some(prediction_sweep(dataset, pred, cx)?),
         };
         Ok(EdgesState {
-            bench: EdgeBenchmarkOptions {
-                normalise_by_max: false,
-                thresholds: THRESHOLDS,
-                ..Default::default()
-            },
-            canny: CannyOptions::default(),
             sweep,
-            per_image: Vec::new(),
             root: dataset.root.clone(),
-            kept: Vec::new(),
+            ..EdgesState::default()
         })
     }
 

@@ -14,7 +14,7 @@ use std::path::Path;
 use glam::{DVec2, Vec2};
 use serde_json::json;
 
-use super::dataset::{EvalDataset, EvalFrame, FrameData, Visit};
+use super::dataset::{EvalFrame, FrameData, Visit};
 use super::matches::{MISSING_NOTE, PairMatches, camsim_matches, sift_features};
 use super::predictions::{HomographyFile, read_json};
 use super::report::{Headline, fmt3};
@@ -67,10 +67,6 @@ impl Task for Homography {
             missing_note: MISSING_NOTE,
             walk: Walk::Pairs,
         }
-    }
-
-    fn start(&self, _: &EvalDataset, _: &mut Context<'_>) -> Result<HomographyState> {
-        Ok(HomographyState::default())
     }
 
     fn frame(
@@ -207,7 +203,7 @@ fn camsim_estimate(
         .iter()
         .map(|&(i, j)| (pm.keypoints_a[i], pm.keypoints_b[j]))
         .filter(|(pa, _)| {
-            da.nearest_pixel(pa.x, pa.y)
+            da.nearest_pixel(*pa)
                 .is_some_and(|i| da.instance_id[i] == o.instance_id)
         })
         .map(|(pa, pb)| PointMatch {
@@ -256,7 +252,7 @@ fn draw_case(ov: &mut Overlay, truth: &H, estimate: Option<&H>, error: Option<f6
         let mapped: Vec<Option<Vec2>> = corners.iter().map(|&c| h.apply(c).map(|p| p.as_vec2())).collect();
         for k in 0..4 {
             if let (Some(p), Some(q)) = (mapped[k], mapped[(k + 1) % 4]) {
-                ov.line(p.into(), q.into(), color);
+                ov.line(p, q, color);
             }
         }
     };

@@ -15,7 +15,7 @@
 
 use serde_json::json;
 
-use super::dataset::{EvalDataset, EvalFrame, FrameData};
+use super::dataset::{EvalFrame, FrameData};
 use super::predictions::{LinesFile, read_json};
 use super::report::{Headline, fmt3};
 use super::task::{Context, Scores, Task, TaskInfo, Walk};
@@ -138,10 +138,6 @@ impl Task for Lines {
         }
     }
 
-    fn start(&self, _: &EvalDataset, _: &mut Context<'_>) -> Result<LinesState> {
-        Ok(LinesState::default())
-    }
-
     fn frame(
         &self,
         cx: &mut Context<'_>,
@@ -193,11 +189,7 @@ impl Task for Lines {
             for (t, found) in score.truth_lines.iter().zip(&hit_truth) {
                 for &si in &t.segments {
                     let s = segments[si];
-                    o.line(
-                        s.a.as_vec2().into(),
-                        s.b.as_vec2().into(),
-                        if *found { TRUTH } else { MISS },
-                    );
+                    o.line(s.a.as_vec2(), s.b.as_vec2(), if *found { TRUTH } else { MISS });
                 }
             }
             cx.save_overlay(&frame.key, &o)?;

@@ -13,7 +13,7 @@ use std::path::Path;
 use glam::Vec2;
 use serde_json::json;
 
-use super::dataset::{EvalDataset, EvalFrame, FrameData, Visit};
+use super::dataset::{EvalFrame, FrameData, Visit};
 use super::predictions::read_csv_columns;
 use super::report::{Headline, fmt3};
 use super::task::{Context, Scores, Task, TaskInfo, Walk};
@@ -59,10 +59,6 @@ impl Task for Matches {
         }
     }
 
-    fn start(&self, _: &EvalDataset, _: &mut Context<'_>) -> Result<MatchesState> {
-        Ok(MatchesState::default())
-    }
-
     fn frame(
         &self,
         cx: &mut Context<'_>,
@@ -95,7 +91,7 @@ impl Task for Matches {
                 &pm.keypoints_a,
                 &pm.keypoints_b,
                 &pm.matches,
-                |p| da.forward_map(p.x, p.y).map(Vec2::from),
+                |p| da.forward_map(p),
                 &state.eval_options,
             );
             let total = &mut state.total;
@@ -108,9 +104,9 @@ impl Task for Matches {
                 for &(i, j) in &pm.matches {
                     let (pa, pb) = (pm.keypoints_a[i], pm.keypoints_b[j]);
                     let ok = da
-                        .forward_map(pa.x, pa.y)
-                        .is_some_and(|t| (t.0 - pb.x).hypot(t.1 - pb.y) as f64 <= eps_px);
-                    o.line(pa.into(), pb.into(), if ok { HIT } else { FALSE_ALARM });
+                        .forward_map(pa)
+                        .is_some_and(|t| (t.x - pb.x).hypot(t.y - pb.y) as f64 <= eps_px);
+                    o.line(pa, pb, if ok { HIT } else { FALSE_ALARM });
                 }
             }
         } else {

@@ -23,7 +23,7 @@ use std::path::Path;
 use glam::Vec2;
 use serde_json::json;
 
-use super::dataset::{EvalDataset, EvalFrame, FrameData, Visit};
+use super::dataset::{EvalFrame, FrameData, Visit};
 use super::predictions::{input_error, read_csv_columns, read_csv_rows};
 use super::report::{Headline, fmt3};
 use super::task::{Context, Scores, Task, TaskInfo, Walk};
@@ -171,7 +171,7 @@ fn scorable(
 ) -> Vec<Detection> {
     dets.iter()
         .copied()
-        .filter(|d| !data.at(textured, d.position_px.x, d.position_px.y) || matches_truth(d))
+        .filter(|d| !data.at(textured, d.position_px) || matches_truth(d))
         .collect()
 }
 
@@ -181,8 +181,7 @@ pub const BLOB_MIN_IOU: f64 = 0.5;
 
 fn circle(centre_px: Vec2, radius_px: f32) -> Circle {
     Circle {
-        x: centre_px.x as f64,
-        y: centre_px.y as f64,
+        centre_px: centre_px.as_dvec2(),
         radius_px: radius_px as f64,
     }
 }
@@ -249,10 +248,6 @@ impl Task for Points {
         }
     }
 
-    fn start(&self, _: &EvalDataset, _: &mut Context<'_>) -> Result<PointsState> {
-        Ok(PointsState::default())
-    }
-
     fn frame(
         &self,
         cx: &mut Context<'_>,
@@ -267,11 +262,7 @@ impl Task for Points {
             Vec::new()
         });
         let (truth, truth_radius): (Vec<Vec2>, Vec<f32>) = match task {
-            PointTask::Corners => data
-                .visible_keypoints()
-                .into_iter()
-                .map(|p| (Vec2::from(p), f32::NAN))
-                .unzip(),
+            PointTask::Corners => data.visible_keypoints().into_iter().map(|p| (p, f32::NAN)).unzip(),
             PointTask::Blobs => truth_discs(data)
                 .into_iter()
                 .map(|d| (d.centre_px, d.radius_px))
@@ -340,8 +331,8 @@ impl Task for Points {
             pb,
             (da.width, da.height),
             (db.width, db.height),
-            |p| da.forward_map(p.x, p.y).map(Vec2::from),
-            |p| db.backward_map(p.x, p.y).map(Vec2::from),
+            |p| da.forward_map(p),
+            |p| db.backward_map(p),
             &state.rep_options,
         );
         state.corr += r.correspondences;
@@ -440,7 +431,7 @@ fn overlay(data: &FrameData, truth: &[Vec2], truth_radius: &[f32], kept: &[Detec
         } else {
             4.0
         };
-        o.circle(tp.into(), r, if hit { HIT } else { MISS });
+        o.circle(tp, r, if hit { HIT } else { MISS });
     }
     for (p, d) in kept.iter().enumerate() {
         let color = if m.left_to_right[p] != UNMATCHED {
@@ -448,9 +439,9 @@ fn overlay(data: &FrameData, truth: &[Vec2], truth_radius: &[f32], kept: &[Detec
         } else {
             FALSE_ALARM
         };
-        o.cross(d.position_px.into(), 2.0, color);
+        o.cross(d.position_px, 2.0, color);
         if d.radius_px.is_finite() {
-            o.circle(d.position_px.into(), d.radius_px, color);
+            o.circle(d.position_px, d.radius_px, color);
         }
     }
     o

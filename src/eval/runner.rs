@@ -87,7 +87,8 @@ fn drive<T: Task>(task: &T, dataset: &EvalDataset, cx: &mut Context<'_>, progres
 
 /// Scores `task` over the dataset at `dataset_dir`, writing plots and overlays to `out`
 /// (the caller writes the report itself with [`TaskReport::write`]); `progress` hears of
-/// each frame (or pair) done.
+/// each frame (or pair) done. Runs on `options.threads` worker threads (None: the current
+/// thread pool).
 pub fn run(
     task: &dyn AnyTask,
     dataset_dir: &Path,
@@ -95,70 +96,66 @@ pub fn run(
     options: &EvalOptions,
     progress: &dyn Progress,
 ) -> Result<TaskReport> {
-    match options.threads {
-        None => run_here(task, dataset_dir, out, options, progress),
+    on_threads(options.threads, || {
+        let info = task.describe();
+        let dataset = EvalDataset::open(dataset_dir)?;
+        let missing = match &options.predictions {
+            Some(pred) => missing_predictions(&dataset, &info, pred)?,
+            None => Vec::new(),
+        };
+        std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+        let mut cx = Context::new(options.predictions.as_deref(), out, options.overlays);
+        let scores = task.evaluate(&dataset, &mut cx, progress)?;
+        let (files, mut notes) = cx.into_records();
+        let mut metrics = scores.metrics;
+        if !missing.is_empty() {
+            let (file, pairwise) = (info.prediction_file, info.walk.pairwise());
+            let (of, items) = if pairwise {
+                (dataset.pairs().len(), "pairs (named by their first frame)")
+            } else {
+                (dataset.frames.len(), "frames")
+            };
+            notes.push(format!(
+                "no {file} for {} of the {of} {items}: {}",
+                missing.len(),
+                missing.join(", ")
+            ));
+            if let Some(m) = metrics.as_object_mut() {
+                m.insert(
+                    "missing_predictions".into(),
+                    serde_json::json!({"file": file, "pairwise": pairwise, "keys": missing}),
+                );
+            }
+        }
+        Ok(TaskReport {
+            task: info.name.to_string(),
+            source: match &options.predictions {
+                Some(p) => format!("predictions {}", p.display()),
+                None => format!("camsim {}", info.algorithm),
+            },
+            dataset: dataset_dir.display().to_string(),
+            frames: dataset.frames.len(),
+            pairs: match info.walk {
+                Walk::Frames => 0,
+                Walk::FramesAndPairs | Walk::Pairs => dataset.pairs().len(),
+            },
+            headline: scores.headline,
+            metrics,
+            table: scores.table,
+            files,
+            notes,
+        })
+    })
+}
+
+/// `f` on a pool of `threads` worker threads, or on the current pool when None.
+fn on_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> Result<T> + Send) -> Result<T> {
+    match threads {
+        None => f(),
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
             .map_err(|e| Error::Threads(e.to_string()))?
-            .install(|| run_here(task, dataset_dir, out, options, progress)),
+            .install(f),
     }
-}
-
-/// [`run`] on the current thread pool.
-fn run_here(
-    task: &dyn AnyTask,
-    dataset_dir: &Path,
-    out: &Path,
-    options: &EvalOptions,
-    progress: &dyn Progress,
-) -> Result<TaskReport> {
-    let info = task.describe();
-    let dataset = EvalDataset::open(dataset_dir)?;
-    let missing = match &options.predictions {
-        Some(pred) => missing_predictions(&dataset, &info, pred)?,
-        None => Vec::new(),
-    };
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    let mut cx = Context::new(options.predictions.as_deref(), out, options.overlays);
-    let scores = task.evaluate(&dataset, &mut cx, progress)?;
-    let (files, mut notes) = cx.into_records();
-    let mut metrics = scores.metrics;
-    if !missing.is_empty() {
-        let (file, pairwise) = (info.prediction_file, info.walk.pairwise());
-        let (of, items) = if pairwise {
-            (dataset.pairs().len(), "pairs (named by their first frame)")
-        } else {
-            (dataset.frames.len(), "frames")
-        };
-        notes.push(format!(
-            "no {file} for {} of the {of} {items}: {}",
-            missing.len(),
-            missing.join(", ")
-        ));
-        if let Some(m) = metrics.as_object_mut() {
-            m.insert(
-                "missing_predictions".into(),
-                serde_json::json!({"file": file, "pairwise": pairwise, "keys": missing}),
-            );
-        }
-    }
-    Ok(TaskReport {
-        task: info.name.to_string(),
-        source: match &options.predictions {
-            Some(p) => format!("predictions {}", p.display()),
-            None => format!("camsim {}", info.algorithm),
-        },
-        dataset: dataset_dir.display().to_string(),
-        frames: dataset.frames.len(),
-        pairs: match info.walk {
-            Walk::Frames => 0,
-            Walk::FramesAndPairs | Walk::Pairs => dataset.pairs().len(),
-        },
-        headline: scores.headline,
-        metrics,
-        table: scores.table,
-        files,
-        notes,
-    })
 }

@@ -78,15 +78,19 @@ pub trait Task: Sync {
     /// What [`Task::frame`] keeps of a frame for [`Task::pair`] (detections, features);
     /// `()` when the task does not pair frames.
     type Frame;
-    /// The running totals, built by [`Task::start`] and consumed by [`Task::finish`].
-    type State;
+    /// The running totals, built by [`Task::start`] (by default `State::default()`) and
+    /// consumed by [`Task::finish`].
+    type State: Default;
 
     /// Name, help, walk and prediction file.
     fn info(&self) -> TaskInfo;
 
     /// Builds the running totals before the first frame (a task whose scoring depends on
     /// the whole set of predictions reads them here, as the edge sweep reads the levels).
-    fn start(&self, dataset: &EvalDataset, cx: &mut Context<'_>) -> Result<Self::State>;
+    /// The default starts from `State::default()`.
+    fn start(&self, _dataset: &EvalDataset, _cx: &mut Context<'_>) -> Result<Self::State> {
+        Ok(Self::State::default())
+    }
 
     /// Runs camsim's method on (or reads the predictions of) frame number `index`, scores
     /// what can be scored per frame, and returns what [`Task::pair`] needs of it.

@@ -11,15 +11,17 @@
 
 use std::path::Path;
 
+use glam::DVec2;
 use serde::Serialize;
 use serde_json::json;
 
-use super::dataset::{EvalDataset, EvalFrame, FrameData, Visit};
+use super::dataset::{EvalFrame, FrameData, Visit};
 use super::predictions::{TemplateFile, read_json};
 use super::report::{Headline, fmt3};
 use super::task::{Context, Scores, Task, TaskInfo, Walk};
 use crate::error::{Error, Result};
 use crate::image::io::write_atomic;
+use crate::math::Vec2;
 use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay};
 use crate::report::plot::{Scale, Series, plot_png};
 use crate::vision::gray::GrayImage;
@@ -58,13 +60,13 @@ pub struct Query {
 pub fn queries(a: &FrameData, b: &FrameData, key_a: &str, key_b: &str) -> Vec<Query> {
     let half = (PATCH_PX / 2) as i64;
     let mut out: Vec<Query> = Vec::new();
-    for (u, v) in a.visible_keypoints() {
-        let (x, y) = (u.round() as i64, v.round() as i64);
+    for p in a.visible_keypoints() {
+        let (x, y) = (p.x.round() as i64, p.y.round() as i64);
         let inside_a = x - half >= 0 && y - half >= 0 && x + half < a.width as i64 && y + half < a.height as i64;
         if !inside_a || out.iter().any(|q| q.x == x && q.y == y) {
             continue;
         }
-        let Some((tx, ty)) = a.forward_map(x as f32, y as f32) else {
+        let Some(Vec2 { x: tx, y: ty }) = a.forward_map(Vec2::new(x as f32, y as f32)) else {
             continue;
         };
         let margin = half as f32;
@@ -123,10 +125,6 @@ impl Task for Template {
         }
     }
 
-    fn start(&self, _: &EvalDataset, _: &mut Context<'_>) -> Result<TemplateState> {
-        Ok(TemplateState::default())
-    }
-
     fn frame(&self, _: &mut Context<'_>, _: &mut TemplateState, _: usize, _: &EvalFrame, _: &FrameData) -> Result<()> {
         Ok(())
     }
@@ -140,12 +138,12 @@ impl Task for Template {
         (fb, db, _): Visit<'_, ()>,
     ) -> Result<()> {
         let qs = queries(da, db, &fa.key, &fb.key);
-        let found: Vec<Option<(f64, f64)>> = match cx.prediction_path(&fa.key, "template.json") {
+        let found: Vec<Option<DVec2>> = match cx.prediction_path(&fa.key, "template.json") {
             None => qs
                 .iter()
                 .map(|q| {
                     best_match(&db.gray, &patch(&da.gray, q.x, q.y), &state.match_options)
-                        .map(|m| (m.x_px as f64, m.y_px as f64))
+                        .map(|m| DVec2::new(m.x_px as f64, m.y_px as f64))
                 })
                 .collect(),
             Some(path) => {
@@ -155,7 +153,12 @@ impl Task for Template {
                 }
                 let entries = file.map(|f| f.matches).unwrap_or_default();
                 qs.iter()
-                    .map(|q| entries.iter().find(|e| e.query == q.query).map(|e| (e.x, e.y)))
+                    .map(|q| {
+                        entries
+                            .iter()
+                            .find(|e| e.query == q.query)
+                            .map(|e| DVec2::new(e.x, e.y))
+                    })
                     .collect()
             }
         };
@@ -163,7 +166,7 @@ impl Task for Template {
             .wants_overlay(index)
             .then(|| Overlay::from_rgb(db.width, db.height, &db.rgb));
         for (q, f) in qs.iter().zip(&found) {
-            let error = f.map(|(x, y)| (x - q.truth_x).hypot(y - q.truth_y));
+            let error = f.map(|p| (p.x - q.truth_x).hypot(p.y - q.truth_y));
             if let Some(e) = error {
                 state.answered += 1;
                 state.errors.push(e);
@@ -172,11 +175,11 @@ impl Task for Template {
                 }
             }
             if let Some(o) = overlay.as_mut() {
-                let t = (q.truth_x as f32, q.truth_y as f32);
+                let t = Vec2::new(q.truth_x as f32, q.truth_y as f32);
                 let hit = error.is_some_and(|e| e <= HIT_RADIUS_PX);
                 o.circle(t, 3.0, if hit { HIT } else { MISS });
-                if let Some((x, y)) = f {
-                    o.cross((*x as f32, *y as f32), 3.0, if hit { HIT } else { FALSE_ALARM });
+                if let Some(p) = f {
+                    o.cross(p.as_vec2(), 3.0, if hit { HIT } else { FALSE_ALARM });
                 }
             }
         }

@@ -4,23 +4,24 @@
 //! bound, 40 % or 50 %). Overlap, unlike a fixed pixel radius, scales with the region: a blob
 //! of radius 20 px 4 px off centre is a good detection, a blob of radius 2 px is not.
 
+use glam::DVec2;
+
 use super::matching::{Matching, match_candidates};
 use super::pr::PrCounts;
 
 /// A circle: centre and radius, pixels.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Circle {
-    /// Centre x, pixels.
-    pub x: f64,
-    /// Centre y, pixels.
-    pub y: f64,
+    /// Centre, pixels (pixel centre `(0, 0)` at the top-left).
+    pub centre_px: DVec2,
     /// Radius, pixels.
     pub radius_px: f64,
 }
 
 /// Area of the intersection of two circles, square pixels (exact, the lens formula).
 pub fn intersection_area(a: Circle, b: Circle) -> f64 {
-    crate::math::circle_intersection_area((a.x - b.x).hypot(a.y - b.y), a.radius_px, b.radius_px)
+    let d = a.centre_px - b.centre_px;
+    crate::math::circle_intersection_area(d.x.hypot(d.y), a.radius_px, b.radius_px)
 }
 
 /// Intersection over union of two circles, in `[0, 1]` (0 for degenerate circles).
@@ -80,7 +81,10 @@ mod tests {
     use super::*;
 
     fn c(x: f64, y: f64, r: f64) -> Circle {
-        Circle { x, y, radius_px: r }
+        Circle {
+            centre_px: DVec2::new(x, y),
+            radius_px: r,
+        }
     }
 
     #[test]

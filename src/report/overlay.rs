@@ -9,6 +9,7 @@ use std::path::Path;
 
 use crate::error::Result;
 use crate::image::io::write_png_rgb8;
+use crate::math::Vec2;
 
 /// Hit (green).
 pub const HIT: [u8; 3] = [40, 220, 60];
@@ -59,8 +60,9 @@ impl Overlay {
         }
     }
 
-    /// A line from `(x0, y0)` to `(x1, y1)` (pixel coordinates), one pixel wide.
-    pub fn line(&mut self, (x0, y0): (f32, f32), (x1, y1): (f32, f32), color: [u8; 3]) {
+    /// A line from `a` to `b` (pixels, pixel centre `(0, 0)` at the top-left), one pixel wide.
+    pub fn line(&mut self, a: Vec2, b: Vec2, color: [u8; 3]) {
+        let (x0, y0, x1, y1) = (a.x, a.y, b.x, b.y);
         let n = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as usize).clamp(1, 100_000);
         for i in 0..=n {
             let t = i as f32 / n as f32;
@@ -72,8 +74,9 @@ impl Overlay {
         }
     }
 
-    /// A circle outline of `radius_px` around `(x, y)`.
-    pub fn circle(&mut self, (x, y): (f32, f32), radius_px: f32, color: [u8; 3]) {
+    /// A circle outline of `radius_px` around `centre` (pixels).
+    pub fn circle(&mut self, centre: Vec2, radius_px: f32, color: [u8; 3]) {
+        let (x, y) = (centre.x, centre.y);
         let n = ((radius_px * 8.0).ceil() as usize).clamp(8, 4096);
         for i in 0..n {
             let a = i as f32 / n as f32 * std::f32::consts::TAU;
@@ -85,10 +88,11 @@ impl Overlay {
         }
     }
 
-    /// A plus-shaped cross of half-size `arm_px` at `(x, y)`.
-    pub fn cross(&mut self, (x, y): (f32, f32), arm_px: f32, color: [u8; 3]) {
-        self.line((x - arm_px, y), (x + arm_px, y), color);
-        self.line((x, y - arm_px), (x, y + arm_px), color);
+    /// A plus-shaped cross of half-size `arm_px` at `centre` (pixels).
+    pub fn cross(&mut self, centre: Vec2, arm_px: f32, color: [u8; 3]) {
+        let (x, y) = (centre.x, centre.y);
+        self.line(Vec2::new(x - arm_px, y), Vec2::new(x + arm_px, y), color);
+        self.line(Vec2::new(x, y - arm_px), Vec2::new(x, y + arm_px), color);
     }
 
     /// The infinite line `x cos(theta) + y sin(theta) = rho`, clipped to the image.
@@ -96,9 +100,17 @@ impl Overlay {
         let (c, s) = (theta_rad.cos(), theta_rad.sin());
         let (w, h) = (self.width as f32, self.height as f32);
         if s.abs() > c.abs() {
-            self.line((0.0, rho_px / s), (w - 1.0, (rho_px - c * (w - 1.0)) / s), color);
+            self.line(
+                Vec2::new(0.0, rho_px / s),
+                Vec2::new(w - 1.0, (rho_px - c * (w - 1.0)) / s),
+                color,
+            );
         } else {
-            self.line((rho_px / c, 0.0), ((rho_px - s * (h - 1.0)) / c, h - 1.0), color);
+            self.line(
+                Vec2::new(rho_px / c, 0.0),
+                Vec2::new((rho_px - s * (h - 1.0)) / c, h - 1.0),
+                color,
+            );
         }
     }
 
@@ -116,7 +128,7 @@ mod tests {
     fn marks_land_on_the_pixels_they_name() {
         let mut o = Overlay::from_rgb(9, 9, &[255u8; 9 * 9 * 3]);
         assert_eq!(o.rgb[0], 153, "white dimmed to 60 %");
-        o.cross((4.0, 4.0), 2.0, HIT);
+        o.cross(Vec2::new(4.0, 4.0), 2.0, HIT);
         assert_eq!(&o.rgb[3 * (4 * 9 + 2)..3 * (4 * 9 + 2) + 3], &HIT);
         assert_eq!(&o.rgb[3 * (6 * 9 + 4)..3 * (6 * 9 + 4) + 3], &HIT);
         o.hough_line(3.0, 0.0, MISS); // the column x = 3

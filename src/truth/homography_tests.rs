@@ -45,11 +45,7 @@ fn look_at(eye: DVec3, target: DVec3) -> DMat3 {
 }
 
 fn max_abs_diff(a: &DMat3, b: &DMat3) -> f64 {
-    a.to_cols_array()
-        .iter()
-        .zip(b.to_cols_array())
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
+    crate::math::max_abs_diff_f64(&a.to_cols_array(), &b.to_cols_array())
 }
 
 #[test]

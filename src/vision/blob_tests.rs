@@ -27,9 +27,12 @@ fn pruning_keeps_the_stronger_of_two_overlapping_blobs_and_distant_ones() {
 /// A mid-grey image with an anti-aliased bright disc (grey 1) and dark disc (grey 0) of radius
 /// `r`, centres at sub-pixel positions; 8x8 supersampling per pixel (area error ~1/64 px^2
 /// per boundary pixel, far below what moves a centre by 0.1 px).
-fn two_discs(r: f32) -> (GrayImage, [(f32, f32); 2]) {
+fn two_discs(r: f32) -> (GrayImage, [Vec2; 2]) {
     let (w, h) = ((12.0 * r) as usize, (6.0 * r) as usize);
-    let centres = [(3.0 * r + 0.3, 3.0 * r - 0.2), (9.0 * r - 0.4, 3.0 * r + 0.35)];
+    let centres = [
+        Vec2::new(3.0 * r + 0.3, 3.0 * r - 0.2),
+        Vec2::new(9.0 * r - 0.4, 3.0 * r + 0.35),
+    ];
     let n = 8;
     let img = GrayImage::from_fn(w, h, |x, y| {
         let mut acc = 0.0;
@@ -37,7 +40,7 @@ fn two_discs(r: f32) -> (GrayImage, [(f32, f32); 2]) {
             for sx in 0..n {
                 let px = x as f32 - 0.5 + (sx as f32 + 0.5) / n as f32;
                 let py = y as f32 - 0.5 + (sy as f32 + 0.5) / n as f32;
-                let inside = |c: (f32, f32)| (px - c.0).powi(2) + (py - c.1).powi(2) <= r * r;
+                let inside = |c: Vec2| (px - c.x).powi(2) + (py - c.y).powi(2) <= r * r;
                 acc += if inside(centres[0]) {
                     1.0
                 } else if inside(centres[1]) {
@@ -71,14 +74,11 @@ fn check_discs(method: BlobMethod, sigma_tolerance: f32) {
         for (c, polarity) in centres.iter().zip([Polarity::Bright, Polarity::Dark]) {
             let b = blobs
                 .iter()
-                .find(|b| (b.position_px.x - c.0).hypot(b.position_px.y - c.1) < 0.5)
-                .unwrap_or_else(|| panic!("{method:?} r = {r}: no blob within 0.5 px of {c:?}: {blobs:?}"));
+                .find(|b| b.position_px.distance(*c) < 0.5)
+                .unwrap_or_else(|| panic!("{method:?} r = {r}: no blob within 0.5 px of {c}: {blobs:?}"));
             // Centres are at sub-pixel positions; the symmetric peak's parabola is
             // accurate to a few hundredths of a pixel, so 0.1 px (tighter than 0.5) holds.
-            assert!(
-                (b.position_px.x - c.0).hypot(b.position_px.y - c.1) < 0.1,
-                "{method:?} r = {r}: {b:?} vs {c:?}"
-            );
+            assert!(b.position_px.distance(*c) < 0.1, "{method:?} r = {r}: {b:?} vs {c}");
             let expected = r / std::f32::consts::SQRT_2;
             let rel = (b.sigma_px - expected).abs() / expected;
             assert!(
@@ -131,7 +131,7 @@ fn dog_and_log_agree_on_the_characteristic_scale() {
         },
     );
     for c in centres {
-        let near = |b: &&Blob| (b.position_px.x - c.0).hypot(b.position_px.y - c.1) < 0.5;
+        let near = |b: &&Blob| b.position_px.distance(c) < 0.5;
         let (l, d) = (log.iter().find(near).unwrap(), dog.iter().find(near).unwrap());
         // Second-order agreement: the central difference in ln sigma over one step
         // (k = 2^(1/4)) differs from the derivative by ~(ln k)^2 / 24 of the third

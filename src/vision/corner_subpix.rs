@@ -117,31 +117,27 @@ pub fn corner_subpix(image: &GrayImage, start: Vec2, options: &CornerSubPixOptio
 mod tests {
     use super::*;
     use crate::vision::canny::tests::render;
+    use glam::vec2;
 
-    /// [`corner_subpix`] on tuples, to keep the cases short.
-    fn subpix(image: &GrayImage, start: (f32, f32), options: &CornerSubPixOptions) -> (f32, f32) {
-        corner_subpix(image, Vec2::from(start), options).into()
-    }
-
-    fn error(p: (f32, f32), truth: (f32, f32)) -> f32 {
-        (p.0 - truth.0).hypot(p.1 - truth.1)
+    fn error(p: Vec2, truth: Vec2) -> f32 {
+        p.distance(truth)
     }
 
     #[test]
     fn converges_to_x_corners_from_two_pixels_away() {
         // A checkerboard X-corner at (20.37, 21.81), edges at 20 and 110 degrees, 16x16
         // supersampled. Point symmetry cancels most bias: measured ~0.03 px; 0.08 allowed.
-        let (vx, vy) = (20.37f32, 21.81f32);
+        let corner = Vec2::new(20.37, 21.81);
         let (s, c) = 20f32.to_radians().sin_cos();
         let img = render(42, 42, 16, 0.2, 0.8, |x, y| {
-            let (dx, dy) = (x - vx, y - vy);
+            let (dx, dy) = (x - corner.x, y - corner.y);
             (dx * c + dy * s > 0.0) == (-dx * s + dy * c > 0.0)
         });
         let o = CornerSubPixOptions::default();
         let mut found = Vec::new();
-        for start in [(22.0, 22.0), (19.0, 20.0), (18.5, 23.5), (21.0, 19.9)] {
-            let p = subpix(&img, start, &o);
-            assert!(error(p, (vx, vy)) < 0.08, "from {start:?}: {p:?}");
+        for start in [vec2(22.0, 22.0), vec2(19.0, 20.0), vec2(18.5, 23.5), vec2(21.0, 19.9)] {
+            let p = corner_subpix(&img, start, &o);
+            assert!(error(p, corner) < 0.08, "from {start}: {p}");
             found.push(p);
         }
         // One fixed point, whatever the start.
@@ -153,26 +149,25 @@ mod tests {
         // An axis-aligned square with its top-left vertex at (20.3, 20.6) (measured error 0.16 px),
         // and one rotated 20 degrees (0.29 px worst of its 4 vertices): 0.35 px allowed, from
         // starts 1.5 px inside, where a Harris maximum would be.
-        let (vx, vy) = (20.3f32, 20.6f32);
+        let v0 = Vec2::new(20.3, 20.6);
         let img = render(48, 48, 16, 0.2, 0.8, |x, y| {
-            x > vx && y > vy && x < vx + 20.0 && y < vy + 20.0
+            x > v0.x && y > v0.y && x < v0.x + 20.0 && y < v0.y + 20.0
         });
         let o = CornerSubPixOptions::default();
-        let p = subpix(&img, (21.4, 21.7), &o);
-        assert!(error(p, (vx, vy)) < 0.35, "{p:?}");
-        let (cx, cy, half, (s, c)) = (32.3f32, 31.6f32, 15.0f32, 20f32.to_radians().sin_cos());
+        let p = corner_subpix(&img, vec2(21.4, 21.7), &o);
+        assert!(error(p, v0) < 0.35, "{p}");
+        let (centre, half, (s, c)) = (Vec2::new(32.3, 31.6), 15.0f32, 20f32.to_radians().sin_cos());
         let img = render(64, 64, 16, 0.2, 0.8, |x, y| {
-            let (dx, dy) = (x - cx, y - cy);
+            let (dx, dy) = (x - centre.x, y - centre.y);
             (dx * c + dy * s).abs() < half && (-dx * s + dy * c).abs() < half
         });
         for (u, v) in [(-1.0f32, -1.0f32), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-            let vertex = (cx + half * (u * c - v * s), cy + half * (u * s + v * c));
-            let to_centre = (cx - vertex.0, cy - vertex.1);
-            let k = 1.5 / to_centre.0.hypot(to_centre.1);
-            let start = (vertex.0 + k * to_centre.0, vertex.1 + k * to_centre.1);
-            let p = subpix(&img, start, &o);
-            assert!(error(p, vertex) < 0.35, "vertex {vertex:?}: {p:?}");
-            assert!(error(p, vertex) < error(start, vertex), "no improvement at {vertex:?}");
+            let vertex = centre + half * vec2(u * c - v * s, u * s + v * c);
+            let to_centre = centre - vertex;
+            let start = vertex + 1.5 / to_centre.length() * to_centre;
+            let p = corner_subpix(&img, start, &o);
+            assert!(error(p, vertex) < 0.35, "vertex {vertex}: {p}");
+            assert!(error(p, vertex) < error(start, vertex), "no improvement at {vertex}");
         }
     }
 
@@ -180,18 +175,18 @@ mod tests {
     fn degenerate_windows_and_odd_input_return_the_start() {
         let o = CornerSubPixOptions::default();
         let flat = GrayImage::from_fn(9, 9, |_, _| 0.5);
-        assert_eq!(subpix(&flat, (4.0, 4.0), &o), (4.0, 4.0));
+        assert_eq!(corner_subpix(&flat, vec2(4.0, 4.0), &o), vec2(4.0, 4.0));
         // A straight edge only: singular system (no unique point), so no move along it.
         let edge = GrayImage::from_fn(30, 30, |x, _| if x > 15 { 0.8 } else { 0.2 });
-        assert_eq!(subpix(&edge, (15.0, 12.0), &o), (15.0, 12.0));
-        assert_eq!(subpix(&GrayImage::new(0, 0), (1.0, 1.0), &o), (1.0, 1.0));
-        let nan = subpix(&flat, (f32::NAN, 3.0), &o);
-        assert!(nan.0.is_nan() && nan.1 == 3.0);
+        assert_eq!(corner_subpix(&edge, vec2(15.0, 12.0), &o), vec2(15.0, 12.0));
+        assert_eq!(corner_subpix(&GrayImage::new(0, 0), vec2(1.0, 1.0), &o), vec2(1.0, 1.0));
+        let nan = corner_subpix(&flat, vec2(f32::NAN, 3.0), &o);
+        assert!(nan.x.is_nan() && nan.y == 3.0);
         let zero = CornerSubPixOptions { half_window_px: 0, ..o };
-        assert_eq!(subpix(&flat, (2.0, 3.0), &zero), (2.0, 3.0));
+        assert_eq!(corner_subpix(&flat, vec2(2.0, 3.0), &zero), vec2(2.0, 3.0));
         let mut img = flat.clone();
         img.set(4, 4, f32::NAN);
-        assert_eq!(subpix(&img, (4.0, 4.0), &o), (4.0, 4.0));
-        assert_eq!(subpix(&flat, (1e30, -1e30), &o), (1e30, -1e30));
+        assert_eq!(corner_subpix(&img, vec2(4.0, 4.0), &o), vec2(4.0, 4.0));
+        assert_eq!(corner_subpix(&flat, vec2(1e30, -1e30), &o), vec2(1e30, -1e30));
     }
 }

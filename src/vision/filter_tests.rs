@@ -2,6 +2,15 @@
 
 use super::*;
 
+/// Every border mode (the constant one at 0.7).
+const ALL_BORDERS: [Border; 5] = [
+    Border::Reflect101,
+    Border::Reflect,
+    Border::Replicate,
+    Border::Wrap,
+    Border::Constant(0.7),
+];
+
 fn literal(w: usize, rows: &[f32]) -> GrayImage {
     GrayImage::from_vec(w, rows.len() / w, rows.to_vec())
 }
@@ -56,12 +65,7 @@ fn separable_gaussian_equals_the_full_2d_gaussian() {
     let k = gaussian_kernel(1.7, gaussian_radius(1.7));
     let full = correlate(&img, &Kernel::outer(&k, &k), Border::Reflect101);
     let sep = gaussian_blur(&img, 1.7, Border::Reflect101);
-    let worst = full
-        .data
-        .iter()
-        .zip(&sep.data)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f32::max);
+    let worst = full.max_abs_diff(&sep);
     assert!(worst < 1e-5, "separable vs 2D: {worst}");
 }
 
@@ -70,18 +74,11 @@ fn one_pass_sobel_equals_the_two_kernels_for_every_border_mode() {
     let img = GrayImage::from_fn(7, 5, |x, y| ((x * 5 + y * 3) % 7) as f32 + 0.1 * (x * y) as f32);
     let kx = Kernel::from_rows(&[&[-1.0, 0.0, 1.0], &[-2.0, 0.0, 2.0], &[-1.0, 0.0, 1.0]]);
     let ky = Kernel::from_rows(&[&[-1.0, -2.0, -1.0], &[0.0, 0.0, 0.0], &[1.0, 2.0, 1.0]]);
-    for border in [
-        Border::Reflect101,
-        Border::Reflect,
-        Border::Replicate,
-        Border::Wrap,
-        Border::Constant(0.7),
-    ] {
+    for border in ALL_BORDERS {
         let (gx, gy) = sobel(&img, border);
         let (ex, ey) = (correlate(&img, &kx, border), correlate(&img, &ky, border));
-        for (a, b) in gx.data.iter().zip(&ex.data).chain(gy.data.iter().zip(&ey.data)) {
-            assert!((a - b).abs() < 1e-4, "{border:?}: {a} vs {b}");
-        }
+        let (worst_x, worst_y) = (gx.max_abs_diff(&ex), gy.max_abs_diff(&ey));
+        assert!(worst_x < 1e-4 && worst_y < 1e-4, "{border:?}: {worst_x}, {worst_y}");
     }
 }
 
@@ -90,18 +87,11 @@ fn separable_passes_equal_the_2d_correlation_for_every_border_mode() {
     // An asymmetric kernel wider than the image's height, so the columns read far outside.
     let img = GrayImage::from_fn(9, 4, |x, y| ((x * 5 + y * 3) % 7) as f32 - 2.0);
     let (row, column) = ([0.5, -1.0, 2.0, 0.25, 1.5], [1.0, 0.0, -2.0, 3.0, 0.5, 0.0, 1.0]);
-    for border in [
-        Border::Reflect101,
-        Border::Reflect,
-        Border::Replicate,
-        Border::Wrap,
-        Border::Constant(0.7),
-    ] {
+    for border in ALL_BORDERS {
         let full = correlate(&img, &Kernel::outer(&column, &row), border);
         let sep = correlate_separable(&img, &row, &column, border);
-        for (a, b) in full.data.iter().zip(&sep.data) {
-            assert!((a - b).abs() < 1e-4, "{border:?}: {a} vs {b}");
-        }
+        let worst = full.max_abs_diff(&sep);
+        assert!(worst < 1e-4, "{border:?}: {worst}");
     }
 }
 
@@ -121,12 +111,7 @@ fn gaussian_of_sigma_twice_is_one_gaussian_of_sigma_sqrt_2() {
         );
         let once = gaussian_blur(&impulse, sigma * std::f32::consts::SQRT_2, Border::Constant(0.0));
         let peak = once.get(30, 30);
-        let worst = twice
-            .data
-            .iter()
-            .zip(&once.data)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f32::max);
+        let worst = twice.max_abs_diff(&once);
         assert!(worst <= 0.005 * peak, "sigma {sigma}: {worst} vs peak {peak}");
         // The variance adds: 2 sigma^2 (less the truncation's 2.7 %) along each axis.
         let var: f32 = (0..61)
@@ -176,7 +161,7 @@ fn linear_filters_are_linear_and_shift_invariant() {
     }
     let a = convolve(&shift(&f1, 4, 7), &k, Border::Wrap);
     let b = shift(&convolve(&f1, &k, Border::Wrap), 4, 7);
-    assert!(a.data.iter().zip(&b.data).all(|(p, q)| (p - q).abs() < 1e-6));
+    assert!(a.max_abs_diff(&b) < 1e-6);
 }
 
 #[test]

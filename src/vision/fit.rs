@@ -247,6 +247,7 @@ fn solve6(mut a: [f64; 36], mut b: [f64; 6]) -> Option<[f64; 6]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::max_abs_diff_f64;
     use crate::random::RandomStream;
 
     fn pt(x: f64, y: f64) -> DVec2 {
@@ -334,9 +335,10 @@ mod tests {
         let dst: Vec<DVec2> = src.iter().map(|&p| truth.apply(p)).collect();
         for n in [3, 5] {
             let a = fit_affine(&src[..n], &dst[..n]).unwrap();
-            for (x, y) in a.0.iter().flatten().zip(truth.0.iter().flatten()) {
-                assert!((x - y).abs() < 1e-9, "{a:?}");
-            }
+            assert!(
+                max_abs_diff_f64(a.0.as_flattened(), truth.0.as_flattened()) < 1e-9,
+                "{a:?}"
+            );
         }
         let inv = truth.inverse().unwrap();
         let back = inv.apply(truth.apply(pt(33.0, 44.0)));

@@ -1,24 +1,28 @@
 //! Tests of [`super`] (the generalised Hough transform), kept in their own file.
 
 use super::*;
+use glam::vec2;
 use std::f32::consts::PI;
 
-/// A five-pointed star, outer radius `r_out`, inner `r_in`, first tip at angle `phase`.
-fn star(cx: f32, cy: f32, r_out: f32, r_in: f32, phase: f32) -> Vec<(f32, f32)> {
+/// A five-pointed star around `centre` (pixels), outer radius `r_out`, inner `r_in`, first tip
+/// at angle `phase`.
+fn star(centre: Vec2, r_out: f32, r_in: f32, phase: f32) -> Vec<Vec2> {
     (0..10)
         .map(|k| {
             let a = phase + k as f32 * PI / 5.0;
             let r = if k % 2 == 0 { r_out } else { r_in };
-            (cx + r * a.cos(), cy + r * a.sin())
+            Vec2::new(centre.x + r * a.cos(), centre.y + r * a.sin())
         })
         .collect()
 }
 
-fn inside(poly: &[(f32, f32)], x: f32, y: f32) -> bool {
+/// Whether `p` lies inside the polygon `poly` (even-odd rule).
+fn inside(poly: &[Vec2], p: Vec2) -> bool {
+    let (x, y) = (p.x, p.y);
     let mut odd = false;
     for i in 0..poly.len() {
         let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
-        if (a.1 > y) != (b.1 > y) && x < a.0 + (y - a.1) / (b.1 - a.1) * (b.0 - a.0) {
+        if (a.y > y) != (b.y > y) && x < a.x + (y - a.y) / (b.y - a.y) * (b.x - a.x) {
             odd = !odd;
         }
     }
@@ -26,14 +30,14 @@ fn inside(poly: &[(f32, f32)], x: f32, y: f32) -> bool {
 }
 
 /// Paints `poly` with grey level `value` over `img`, anti-aliased by 4x4 supersampling.
-fn fill(img: &mut GrayImage, poly: &[(f32, f32)], value: f32) {
+fn fill(img: &mut GrayImage, poly: &[Vec2], value: f32) {
     for y in 0..img.height {
         for x in 0..img.width {
             let mut cover = 0.0;
             for sy in 0..4 {
                 for sx in 0..4 {
-                    let (px, py) = (x as f32 - 0.375 + sx as f32 * 0.25, y as f32 - 0.375 + sy as f32 * 0.25);
-                    cover += if inside(poly, px, py) { 1.0 / 16.0 } else { 0.0 };
+                    let p = Vec2::new(x as f32 - 0.375 + sx as f32 * 0.25, y as f32 - 0.375 + sy as f32 * 0.25);
+                    cover += if inside(poly, p) { 1.0 / 16.0 } else { 0.0 };
                 }
             }
             let old = img.get(x, y);
@@ -44,17 +48,21 @@ fn fill(img: &mut GrayImage, poly: &[(f32, f32)], value: f32) {
 
 fn template_table(options: &GhtOptions) -> RTable {
     let mut t = GrayImage::from_fn(64, 64, |_, _| 0.2);
-    fill(&mut t, &star(31.5, 31.5, 24.0, 10.0, -PI / 2.0), 0.8);
+    fill(&mut t, &star(Vec2::new(31.5, 31.5), 24.0, 10.0, -PI / 2.0), 0.8);
     RTable::from_template(&t, Vec2::new(31.5, 31.5), options)
 }
 
 /// The scene: background 0.2, a bright rectangle and a grey disc as clutter.
 fn scene() -> GrayImage {
     let mut img = GrayImage::from_fn(220, 170, |_, _| 0.2);
-    fill(&mut img, &[(10.0, 10.0), (60.0, 10.0), (60.0, 50.0), (10.0, 50.0)], 0.7);
-    let disc: Vec<(f32, f32)> = (0..48)
+    fill(
+        &mut img,
+        &[vec2(10.0, 10.0), vec2(60.0, 10.0), vec2(60.0, 50.0), vec2(10.0, 50.0)],
+        0.7,
+    );
+    let disc: Vec<Vec2> = (0..48)
         .map(|k| {
-            (
+            Vec2::new(
                 40.0 + 18.0 * (k as f32 * TAU / 48.0).cos(),
                 130.0 + 18.0 * (k as f32 * TAU / 48.0).sin(),
             )
@@ -74,7 +82,7 @@ fn star_is_found_at_its_translated_position() {
     let table = template_table(&opts);
     assert!(table.len() > 150, "{} template points", table.len());
     let mut img = scene();
-    fill(&mut img, &star(131.3, 77.6, 24.0, 10.0, -PI / 2.0), 0.8);
+    fill(&mut img, &star(Vec2::new(131.3, 77.6), 24.0, 10.0, -PI / 2.0), 0.8);
     let found = ght_detect(&img, &table, &opts);
     assert!(!found.is_empty());
     let d = &found[0];
@@ -96,20 +104,19 @@ fn star_is_found_with_thirty_percent_of_its_outline_occluded() {
     let table = template_table(&opts);
     let (cx, cy) = (131.3, 77.6);
     let mut img = scene();
-    fill(&mut img, &star(cx, cy, 24.0, 10.0, -PI / 2.0), 0.8);
+    fill(&mut img, &star(Vec2::new(cx, cy), 24.0, 10.0, -PI / 2.0), 0.8);
     let a0 = -PI / 2.0;
-    let mut wedge = vec![(cx, cy)];
+    let mut wedge = vec![Vec2::new(cx, cy)];
     wedge.extend((0..=18).map(|k| {
         let a = a0 + k as f32 * (0.6 * PI) / 18.0;
-        (cx + 40.0 * a.cos(), cy + 40.0 * a.sin())
+        Vec2::new(cx + 40.0 * a.cos(), cy + 40.0 * a.sin())
     }));
     fill(&mut img, &wedge, 0.5);
     // The fraction of template edge points that fall under the wedge.
     let mut covered = 0;
     for list in &table.bins {
         for d in list {
-            let (x, y) = (cx - d.x, cy - d.y);
-            covered += usize::from(inside(&wedge, x, y));
+            covered += usize::from(inside(&wedge, Vec2::new(cx - d.x, cy - d.y)));
         }
     }
     let frac = covered as f32 / table.len() as f32;
@@ -138,7 +145,12 @@ fn rotation_and_scale_loop_recovers_the_pose() {
     let (cx, cy) = (140.4, 85.2);
     fill(
         &mut img,
-        &star(cx, cy, 24.0 * 1.2, 10.0 * 1.2, -PI / 2.0 + 20f32.to_radians()),
+        &star(
+            Vec2::new(cx, cy),
+            24.0 * 1.2,
+            10.0 * 1.2,
+            -PI / 2.0 + 20f32.to_radians(),
+        ),
         0.8,
     );
     let found = ght_detect(&img, &table, &opts);

@@ -141,6 +141,19 @@ impl GrayImage {
         top * (1.0 - fy) + bottom * fy
     }
 
+    /// The largest difference between two images of the same size, `max |self - other|`
+    /// over all pixels (the L-infinity norm of the difference, OpenCV's
+    /// `cv::norm(a, b, NORM_INF)`); 0 for empty images, NaN if any pixel difference is NaN.
+    /// Panics if the sizes differ, as `cv::norm` asserts equal sizes (a programming error).
+    pub fn max_abs_diff(&self, other: &GrayImage) -> f32 {
+        assert_eq!(
+            (self.width, self.height),
+            (other.width, other.height),
+            "max_abs_diff: images of different sizes"
+        );
+        crate::math::max_abs_diff(&self.data, &other.data)
+    }
+
     /// The image with `f` applied to every value.
     pub fn map(&self, f: impl Fn(f32) -> f32) -> Self {
         Self {
@@ -255,5 +268,21 @@ mod tests {
         let g = GrayImage::from_rgb8(1, 1, &[200, 100, 50]);
         assert_eq!(g.to_luma8(), vec![124]);
         assert_eq!(GrayImage::from_rgb8(1, 1, &[255, 255, 255]).data, vec![1.0]);
+    }
+
+    #[test]
+    fn max_abs_diff_is_the_largest_pixel_difference() {
+        let a = GrayImage::from_fn(3, 2, |x, y| (x + 10 * y) as f32);
+        let mut b = a.clone();
+        assert_eq!(a.max_abs_diff(&b), 0.0);
+        b.set(1, 1, 11.0 - 0.75);
+        b.set(2, 0, 2.5);
+        assert_eq!((a.max_abs_diff(&b), b.max_abs_diff(&a)), (0.75, 0.75));
+    }
+
+    #[test]
+    #[should_panic(expected = "different sizes")]
+    fn max_abs_diff_panics_on_different_sizes() {
+        GrayImage::new(3, 2).max_abs_diff(&GrayImage::new(2, 3));
     }
 }

@@ -12,7 +12,7 @@ fn options(f: impl FnOnce(&mut HarrisOptions)) -> HarrisOptions {
 
 /// A square of side `side` centred at `(cx, cy)`, rotated by `theta`: the inside test and
 /// the four vertices.
-fn rotated_square(cx: f32, cy: f32, side: f32, theta: f32) -> (impl Fn(f32, f32) -> bool, Vec<(f32, f32)>) {
+fn rotated_square(cx: f32, cy: f32, side: f32, theta: f32) -> (impl Fn(f32, f32) -> bool, Vec<Vec2>) {
     let (s, c) = theta.sin_cos();
     let half = side / 2.0;
     let inside = move |x: f32, y: f32| {
@@ -21,22 +21,14 @@ fn rotated_square(cx: f32, cy: f32, side: f32, theta: f32) -> (impl Fn(f32, f32)
     };
     let vertices = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
         .iter()
-        .map(|&(u, v): &(f32, f32)| (cx + half * (u * c - v * s), cy + half * (u * s + v * c)))
+        .map(|&(u, v): &(f32, f32)| Vec2::new(cx + half * (u * c - v * s), cy + half * (u * s + v * c)))
         .collect();
     (inside, vertices)
 }
 
 /// A checkerboard of `cell`-pixel squares rotated by `theta` about `(ox, oy)`, filling the
 /// image, and its X-corners inside `[lo, hi]^2`.
-fn checkerboard(
-    size: usize,
-    cell: f32,
-    ox: f32,
-    oy: f32,
-    theta: f32,
-    lo: f32,
-    hi: f32,
-) -> (GrayImage, Vec<(f32, f32)>) {
+fn checkerboard(size: usize, cell: f32, ox: f32, oy: f32, theta: f32, lo: f32, hi: f32) -> (GrayImage, Vec<Vec2>) {
     let (s, c) = theta.sin_cos();
     let img = render(size, size, 16, 0.2, 0.8, |x, y| {
         let (dx, dy) = (x - ox, y - oy);
@@ -49,18 +41,16 @@ fn checkerboard(
             let (u, v) = (a as f32 * cell, b as f32 * cell);
             let (x, y) = (ox + u * c - v * s, oy + u * s + v * c);
             if x >= lo && x <= hi && y >= lo && y <= hi {
-                truth.push((x, y));
+                truth.push(Vec2::new(x, y));
             }
         }
     }
     (img, truth)
 }
 
-fn nearest(points: &[(f32, f32)], x: f32, y: f32) -> f32 {
-    points
-        .iter()
-        .map(|p| (p.0 - x).hypot(p.1 - y))
-        .fold(f32::INFINITY, f32::min)
+/// The distance from `q` to the nearest of `points`, pixels.
+fn nearest(points: &[Vec2], q: Vec2) -> f32 {
+    points.iter().map(|p| p.distance(q)).fold(f32::INFINITY, f32::min)
 }
 
 #[test]
@@ -80,9 +70,9 @@ fn rotated_square_corners_are_found_within_half_a_pixel_and_nothing_else() {
         for v in &vertices {
             let d = corners
                 .iter()
-                .map(|c| (c.position_px.x - v.0).hypot(c.position_px.y - v.1))
+                .map(|c| c.position_px.distance(*v))
                 .fold(f32::INFINITY, f32::min);
-            assert!(d < 0.5, "{score:?}: vertex {v:?} missed by {d} px");
+            assert!(d < 0.5, "{score:?}: vertex {v} missed by {d} px");
         }
         assert!(
             corners.windows(2).all(|p| p[0].response >= p[1].response),
@@ -94,18 +84,13 @@ fn rotated_square_corners_are_found_within_half_a_pixel_and_nothing_else() {
     for v in &vertices {
         let p = peaks
             .iter()
-            .min_by(|a, b| {
-                (a.position_px.x - v.0)
-                    .hypot(a.position_px.y - v.1)
-                    .total_cmp(&(b.position_px.x - v.0).hypot(b.position_px.y - v.1))
-            })
+            .min_by(|a, b| a.position_px.distance(*v).total_cmp(&b.position_px.distance(*v)))
             .unwrap();
-        let (ox, oy) = (p.position_px.x - v.0, p.position_px.y - v.1);
-        let (ix, iy) = (32.3 - v.0, 31.6 - v.1);
-        let inward = (ox * ix + oy * iy) / ix.hypot(iy);
+        let offset = p.position_px - *v;
+        let inward = offset.dot((Vec2::new(32.3, 31.6) - *v).normalize());
         assert!(
-            (1.2..2.0).contains(&ox.hypot(oy)) && inward > 0.95 * ox.hypot(oy),
-            "response peak offset ({ox}, {oy})"
+            (1.2..2.0).contains(&offset.length()) && inward > 0.95 * offset.length(),
+            "response peak offset {offset}"
         );
     }
 }
@@ -121,12 +106,7 @@ fn response_is_invariant_to_a_brightness_offset() {
         let o = options(|o| o.score = score);
         let (a, b) = (corner_response(&img, &o), corner_response(&brighter, &o));
         let max = a.data.iter().copied().fold(0.0, f32::max);
-        let worst = a
-            .data
-            .iter()
-            .zip(&b.data)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f32::max);
+        let worst = a.max_abs_diff(&b);
         assert!(worst <= 1e-4 * max, "{score:?}: {worst} vs max {max}");
         let (ca, cb) = (detect_keypoints(&img, &o), detect_keypoints(&brighter, &o));
         assert_eq!(ca.len(), 4);
@@ -280,15 +260,15 @@ fn shi_tomasi_and_harris_find_the_same_checkerboard_corners() {
     );
     for c in harris.iter().chain(&shi) {
         assert!(
-            nearest(&truth, c.position_px.x, c.position_px.y) < 0.1,
+            nearest(&truth, c.position_px) < 0.1,
             "{c:?} is {} px from an X-corner",
-            nearest(&truth, c.position_px.x, c.position_px.y)
+            nearest(&truth, c.position_px)
         );
     }
-    let points: Vec<(f32, f32)> = shi.iter().map(|c| (c.position_px.x, c.position_px.y)).collect();
+    let points: Vec<Vec2> = shi.iter().map(|c| c.position_px).collect();
     for c in &harris {
         assert!(
-            nearest(&points, c.position_px.x, c.position_px.y) < 0.01,
+            nearest(&points, c.position_px) < 0.01,
             "{c:?} not in the Shi-Tomasi set"
         );
     }
@@ -299,7 +279,7 @@ fn shi_tomasi_and_harris_find_the_same_checkerboard_corners() {
     let errors: Vec<f32> = quadratic
         .iter()
         .filter(inner)
-        .map(|c| nearest(&truth, c.position_px.x, c.position_px.y))
+        .map(|c| nearest(&truth, c.position_px))
         .collect();
     assert_eq!(errors.len(), truth.len());
     assert!(errors.iter().all(|&e| e < 0.4), "{errors:?}");

@@ -238,25 +238,20 @@ pub fn decimate2(src: &GrayImage) -> GrayImage {
 #[cfg(test)]
 pub(crate) mod test_images {
     use super::*;
+    use glam::Vec2;
     use std::f32::consts::PI;
 
     /// A smooth random texture: `n` anisotropic Gaussian blobs (sigmas 1.5 to 8 px, aspect up
     /// to 3, random orientation and signed amplitude), point-sampled (the narrowest blob has
     /// sigma 1.5 px, so aliasing is negligible), scaled to `[0.1, 0.9]`. With `period` the
-    /// blob offsets wrap, so the texture tiles with that period; `shift` moves every blob.
-    pub(crate) fn texture(
-        w: usize,
-        h: usize,
-        seed: u64,
-        n: usize,
-        period: Option<f32>,
-        shift: (f32, f32),
-    ) -> GrayImage {
+    /// blob offsets wrap, so the texture tiles with that period; `shift` (pixels) moves every
+    /// blob.
+    pub(crate) fn texture(w: usize, h: usize, seed: u64, n: usize, period: Option<f32>, shift: Vec2) -> GrayImage {
         let mut rng = crate::random::RandomStream::seeded(seed);
         let mut acc = vec![0.0f32; w * h];
         let (pw, ph) = period.map_or((w as f32, h as f32), |p| (p, p));
         for _ in 0..n {
-            let (cx, cy) = (rng.next_f32() * pw + shift.0, rng.next_f32() * ph + shift.1);
+            let (cx, cy) = (rng.next_f32() * pw + shift.x, rng.next_f32() * ph + shift.y);
             let s1 = 1.5 + 6.5 * rng.next_f32() * rng.next_f32();
             let s2 = s1 * (1.0 + 2.0 * rng.next_f32());
             let (sin, cos) = (rng.next_f32() * PI).sin_cos();
@@ -316,6 +311,7 @@ mod tests {
     use super::test_images::texture;
     use super::*;
     use crate::vision::filter::correlate_separable;
+    use glam::Vec2;
 
     /// Second moment about the centroid along x of an image's excess over `background`.
     fn variance_x(img: &GrayImage, background: f32) -> f32 {
@@ -395,18 +391,13 @@ mod tests {
         assert_eq!(decimate2(&up), ramp);
         let d = decimate2(&ramp);
         assert_eq!((d.width, d.height, d.get(3, 2)), (4, 3, ramp.get(6, 4)));
-        let img = texture(37, 23, 1, 30, None, (0.0, 0.0));
+        let img = texture(37, 23, 1, 30, None, Vec2::ZERO);
         for sigma in [0.7f32, 1.6, 4.0, 12.0] {
             // Sigma 12 on a 23-row image: the kernel reflects more than once.
             let k = gaussian_kernel(sigma, (4.0 * sigma).ceil() as usize);
             let reference = correlate_separable(&img, &k, &k, Border::Reflect101);
             let fast = gaussian_blur_4sigma(&img, sigma);
-            let worst = reference
-                .data
-                .iter()
-                .zip(&fast.data)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f32::max);
+            let worst = reference.max_abs_diff(&fast);
             assert!(worst < 1e-5, "sigma {sigma}: {worst}");
         }
     }

@@ -5,6 +5,7 @@ use super::*;
 use crate::vision::matching::{MatchOptions, match_descriptors, squared_distance};
 use crate::vision::scale_space::test_images::{pyr_down, rot90, texture};
 use crate::vision::sift::{SiftFeature, SiftOptions, sift};
+use glam::Vec2;
 use std::f32::consts::{PI, TAU};
 
 fn angle_diff(a: f32, b: f32) -> f32 {
@@ -34,7 +35,7 @@ fn precision(q: &[SiftFeature], t: &[SiftFeature], map: impl Fn(&Keypoint) -> (f
 #[test]
 fn ratio_test_matches_of_rotated_and_downscaled_copies_are_precise() {
     let opts = SiftOptions::default();
-    let a = texture(256, 256, 3, 1500, None, (0.0, 0.0));
+    let a = texture(256, 256, 3, 1500, None, Vec2::ZERO);
     let fa = sift(&a, &opts);
     let rotated = sift(&rot90(&a), &opts);
     let small = sift(&pyr_down(&a), &opts);
@@ -75,8 +76,8 @@ fn ratio_test_rejects_matches_on_a_repeated_pattern() {
             && k.position_px.y < n as f32 - 1.0 - m
     };
     for (period, blobs) in [(Some(32.0), 60), (None, 1500)] {
-        let q = sift(&texture(n, n, 5, blobs, period, (0.0, 0.0)), &opts);
-        let t = sift(&texture(n, n, 5, blobs, period, (0.3, 0.6)), &opts);
+        let q = sift(&texture(n, n, 5, blobs, period, Vec2::ZERO), &opts);
+        let t = sift(&texture(n, n, 5, blobs, period, Vec2::new(0.3, 0.6)), &opts);
         let qd: Vec<_> = q
             .iter()
             .filter(|f| interior(&f.keypoint))
@@ -104,7 +105,7 @@ fn ratio_test_rejects_matches_on_a_repeated_pattern() {
 
 #[test]
 fn descriptors_have_unit_norm_and_are_clamped_before_renormalising() {
-    let features = sift(&texture(128, 128, 9, 400, None, (0.0, 0.0)), &SiftOptions::default());
+    let features = sift(&texture(128, 128, 9, 400, None, Vec2::ZERO), &SiftOptions::default());
     assert!(features.len() > 20);
     let mut above = 0;
     for f in &features {
@@ -149,7 +150,7 @@ fn descriptors_of_a_rotated_copy_are_the_same() {
     // so each keypoint's descriptor is reproduced up to float rounding (measured distance
     // <= 1.1e-4; unrelated descriptors are ~0.5 to 1.4 apart).
     let n = 129;
-    let a = texture(n, n, 21, 500, None, (0.0, 0.0));
+    let a = texture(n, n, 21, 500, None, Vec2::ZERO);
     let (fa, fb) = (
         sift(&a, &SiftOptions::default()),
         sift(&rot90(&a), &SiftOptions::default()),
@@ -185,7 +186,7 @@ fn fast_atan2_is_accurate_to_5e6_rad() {
 
 #[test]
 fn odd_keypoints_get_zero_descriptors_without_panicking() {
-    let img = texture(64, 64, 4, 120, None, (0.0, 0.0));
+    let img = texture(64, 64, 4, 120, None, Vec2::ZERO);
     let opts = SiftOptions::default();
     let octaves = crate::vision::scale_space::gaussian_octaves(&img, &opts.scale_space());
     let kp = crate::vision::sift::sift_keypoints(&img, &opts)[0];

@@ -80,7 +80,7 @@ fn a_gaussian_blob_gives_a_keypoint_at_its_centre_at_the_predicted_scale() {
 fn keypoints_are_covariant_under_an_exact_90_degree_rotation() {
     let opts = SiftOptions::default();
     for (n, least) in [(257usize, 0.99f32), (256, 0.85)] {
-        let a = texture(n, n, 11, 1500, None, (0.0, 0.0));
+        let a = texture(n, n, 11, 1500, None, Vec2::ZERO);
         let (ka, kb) = (sift_keypoints(&a, &opts), sift_keypoints(&rot90(&a), &opts));
         let map = |k: &Keypoint| Keypoint {
             position_px: Vec2::new((n - 1) as f32 - k.position_px.y, k.position_px.x),
@@ -100,7 +100,7 @@ fn keypoints_are_covariant_under_an_exact_90_degree_rotation() {
 #[test]
 fn keypoints_are_covariant_under_a_2x_downscale() {
     let opts = SiftOptions::default();
-    let big = texture(257, 257, 11, 1500, None, (0.0, 0.0));
+    let big = texture(257, 257, 11, 1500, None, Vec2::ZERO);
     let small = pyr_down(&big);
     let (kb, ks) = (sift_keypoints(&big, &opts), sift_keypoints(&small, &opts));
     let to_small = |k: &Keypoint| Keypoint {
@@ -128,10 +128,10 @@ fn degenerate_inputs_give_no_keypoints() {
     assert!(sift(&GrayImage::new(1, 1), &opts).is_empty());
     assert!(sift(&GrayImage::new(3, 300), &opts).is_empty());
     assert!(sift(&GrayImage::from_fn(64, 64, |_, _| 0.5), &opts).is_empty());
-    let mut nan = texture(64, 64, 2, 60, None, (0.0, 0.0));
+    let mut nan = texture(64, 64, 2, 60, None, Vec2::ZERO);
     nan.data[100] = f32::NAN;
     let _ = sift(&nan, &opts);
-    let img = texture(64, 64, 2, 60, None, (0.0, 0.0));
+    let img = texture(64, 64, 2, 60, None, Vec2::ZERO);
     for bad in [
         SiftOptions { sigma0_px: 0.0, ..opts },
         SiftOptions {

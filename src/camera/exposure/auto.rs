@@ -210,6 +210,18 @@ impl Problem {
         (self.q * n * n / s).clamp(SHUTTER_MIN_S, SHUTTER_MAX_S)
     }
 
+    /// The settings of f-number `n` and ISO `s` with the shutter time they need (snapped to
+    /// a marking when `snap`).
+    fn with_shutter(&self, n: f64, s: f64, snap: bool) -> ExposureSettings {
+        let t = self.t_for(n, s);
+        let t = if snap { self.snap_t(t) } else { t };
+        ExposureSettings {
+            f_number: n,
+            shutter_s: t,
+            iso: s,
+        }
+    }
+
     fn n_for(&self, t: f64, s: f64) -> f64 {
         (t * s / self.q).sqrt().clamp(self.n_lo, self.n_hi)
     }
@@ -252,13 +264,7 @@ impl Problem {
                 {
                     s = self.iso_for(a, n, a.slowest_s, snap);
                 }
-                let t = self.t_for(n, s);
-                let t = if snap { self.snap_t(t) } else { t };
-                ExposureSettings {
-                    f_number: n,
-                    shutter_s: t,
-                    iso: s,
-                }
+                self.with_shutter(n, s, snap)
             }
             ExposureMode::ShutterPriority => {
                 let t = g.shutter_s;
@@ -299,13 +305,7 @@ impl Problem {
                 if snap {
                     n = snap_f_number(n).unwrap_or(n).clamp(self.n_lo, self.n_hi);
                 }
-                let t = self.t_for(n, s);
-                let t = if snap { self.snap_t(t) } else { t };
-                ExposureSettings {
-                    f_number: n,
-                    shutter_s: t,
-                    iso: s,
-                }
+                self.with_shutter(n, s, snap)
             }
         }
     }

@@ -114,13 +114,7 @@ impl Builder<'_> {
                 ));
             };
             let path = ctx.existing_path(p, "path")?;
-            let mut parts = Vec::new();
-            if obj.kind == "obj" {
-                self.obj_parts(&path, p, material, &mut parts)?;
-            } else {
-                self.gltf_parts(&path, p, material, &mut parts)?;
-            }
-            return Ok(parts);
+            return self.file_parts(obj.kind, &path, p, material);
         }
         Ok(vec![(primitive(ctx, obj)?, material.unwrap_or(0))])
     }
