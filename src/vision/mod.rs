@@ -13,6 +13,7 @@ pub mod gray;
 pub mod harris;
 pub mod hough;
 pub mod keypoint;
+pub mod lucas_kanade;
 pub mod matching;
 pub mod median;
 pub mod pyramid;
