@@ -5,6 +5,18 @@
 //! `cargo bench --bench vision_speed -- --image IMG.png --json OUT.json [--runs N]`
 //! (without --image it times a 640 x 480 synthetic texture). Threads: rayon's default (all
 //! cores), or `RAYON_NUM_THREADS`.
+//!
+//! `--tracking [--image2 NEXT.png]` times the tracking and dense-flow ops instead, from
+//! `--image` to `--image2` (default: the image shifted by (7, 3) px), for
+//! `bench/opencv_tracking_speed.py`:
+//!
+//! * `good_features`: [`good_features_to_track`], default options (400 features, quality
+//!   0.01, 7 px apart);
+//! * `klt`: [`track_sequence`] over the pair with `reseed: false` (its own 400 Shi-Tomasi
+//!   seeds, 4-level pyramids of both frames, pyramidal LK 15 x 15, forward-backward check,
+//!   affine appearance check); `klt_no_appearance`: the same without the appearance check
+//!   (OpenCV's recipe: seeds, LK forward and back);
+//! * `dense_lk`: [`dense_lucas_kanade`], `horn_schunck`: [`horn_schunck`], default options.
 
 use std::time::Instant;
 
@@ -13,8 +25,15 @@ use std::time::Instant;
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 use camsim::geometry::Homography;
+use camsim::vision::dense_lk::{DenseLkOptions, dense_lucas_kanade};
+use camsim::vision::good_features::{GoodFeaturesOptions, good_features_to_track};
 use camsim::vision::gray::{Border, GrayImage};
+use camsim::vision::horn_schunck::{HornSchunckOptions, horn_schunck};
+use camsim::vision::klt::{KltOptions, track_sequence};
 use camsim::vision::{canny, filter, harris, hough, matching, median, ransac, sift, template};
+
+/// A timer of one named operation: `(op, runs, work)` to median seconds (NaN when skipped).
+type Timer<'a> = &'a dyn Fn(&str, usize, &mut dyn FnMut()) -> f64;
 
 /// Keeps a result alive so the optimiser cannot drop the work.
 fn keep<T>(value: T) {
@@ -46,6 +65,66 @@ fn synthetic(width: usize, height: usize) -> GrayImage {
     })
 }
 
+/// The `--tracking` ops (module docs) from `a` to `b`.
+fn tracking_ops(a: &GrayImage, b: &GrayImage, runs: usize, time: Timer<'_>) -> Vec<(&'static str, f64)> {
+    let features = GoodFeaturesOptions::default();
+    let pair = [a.clone(), b.clone()];
+    let klt = KltOptions {
+        reseed: false,
+        ..KltOptions::default()
+    };
+    let plain = KltOptions {
+        appearance: None,
+        ..klt
+    };
+    let (lk, hs) = (DenseLkOptions::default(), HornSchunckOptions::default());
+    vec![
+        (
+            "good_features",
+            time("good_features", runs, &mut || {
+                keep(good_features_to_track(a, &features, &[]))
+            }),
+        ),
+        ("klt", time("klt", runs, &mut || keep(track_sequence(&pair, &klt)))),
+        (
+            "klt_no_appearance",
+            time("klt_no_appearance", runs, &mut || keep(track_sequence(&pair, &plain))),
+        ),
+        (
+            "dense_lk",
+            time("dense_lk", runs, &mut || keep(dense_lucas_kanade(a, b, &lk))),
+        ),
+        (
+            "horn_schunck",
+            time("horn_schunck", runs, &mut || keep(horn_schunck(a, b, &hs))),
+        ),
+    ]
+}
+
+/// Prints the timings and writes them as JSON to `path` (when given).
+fn report(image: &GrayImage, runs: usize, ops: &[(&str, f64)], path: Option<String>) {
+    let json = format!(
+        "{{\"image\": [{}, {}], \"threads\": {}, \"runs\": {runs}, \"ops\": {{{}}}}}",
+        image.width,
+        image.height,
+        rayon::current_num_threads(),
+        ops.iter()
+            .map(|(k, v)| format!("\"{k}\": {v:.6e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    for (k, v) in ops {
+        println!("{k:>20}: {:9.3} ms", v * 1e3);
+    }
+    if let Some(path) = path {
+        std::fs::write(&path, &json).unwrap_or_else(|e| {
+            eprintln!("error: {path}: {e}");
+            std::process::exit(1)
+        });
+        println!("wrote {path}");
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let value = |flag: &str| {
@@ -70,6 +149,25 @@ fn main() {
     let shifted = GrayImage::from_fn(image.width, image.height, |x, y| {
         image.get(x.saturating_sub(7), y.saturating_sub(3))
     });
+    if args.iter().any(|a| a == "--tracking") {
+        let next = match value("--image2") {
+            Some(p) => GrayImage::load(std::path::Path::new(&p)).unwrap_or_else(|e| {
+                eprintln!("error: {e}");
+                std::process::exit(2)
+            }),
+            None => shifted,
+        };
+        if (next.width, next.height) != (image.width, image.height) {
+            eprintln!(
+                "error: --image2 is {}x{}, --image {}x{}",
+                next.width, next.height, image.width, image.height
+            );
+            std::process::exit(2)
+        }
+        let ops = tracking_ops(&image, &next, runs, &median_seconds);
+        report(&image, runs, &ops, value("--json"));
+        return;
+    }
     let b = Border::Reflect101;
     let mut ops: Vec<(&str, f64)> = Vec::new();
     ops.push((
@@ -174,24 +272,5 @@ fn main() {
         }),
     ));
 
-    let json = format!(
-        "{{\"image\": [{}, {}], \"threads\": {}, \"runs\": {runs}, \"ops\": {{{}}}}}",
-        image.width,
-        image.height,
-        rayon::current_num_threads(),
-        ops.iter()
-            .map(|(k, v)| format!("\"{k}\": {v:.6e}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    for (k, v) in &ops {
-        println!("{k:>20}: {:9.3} ms", v * 1e3);
-    }
-    if let Some(path) = value("--json") {
-        std::fs::write(&path, &json).unwrap_or_else(|e| {
-            eprintln!("error: {path}: {e}");
-            std::process::exit(1)
-        });
-        println!("wrote {path}");
-    }
+    report(&image, runs, &ops, value("--json"));
 }

@@ -2,7 +2,7 @@
 """OpenCV's classical detectors on a camsim dataset, written in camsim's prediction formats.
 
 Usage: opencv_baseline.py --dataset DIR --out PRED [--tasks edges,corners,...]
-                          [--queries QUERIES.json] [--threads 2]
+                          [--queries QUERIES.json] [--flow-method farneback|dis] [--threads 2]
 
 The baseline that `camsim eval TASK --dataset DIR --predictions PRED` scores against camsim's
 own algorithms (scripts/opencv_check.py runs both and compares the headlines). The formats,
@@ -46,6 +46,29 @@ What each task runs (the usual OpenCV recipe; every choice is an option below):
               (TM_CCOEFF_NORMED), cv2.minMaxLoc, then a 1D parabola through the maximum and
               its two neighbours in x and in y (camsim's refinement); centre = location +
               offset + (size - 1) / 2 -> template.json in the query frame's folder.
+  tracks      for each sequence (a folder of frames holding the track truth tracks.npz, from
+              `camsim render` / `camsim generate`), its query points by TAP-Vid's protocol:
+              each point starts at its query frame query_points[n, 0] at (x, y) =
+              (query_points[n, 2], query_points[n, 1]) and is followed frame by frame forward
+              to the last frame and backward to frame 0 with cv2.calcOpticalFlowPyrLK
+              (winSize 15 x 15 = camsim's 7 px half window, maxLevel 3 = 4 levels as
+              camsim's, criteria 30 iterations or 0.01 px, no initial guess), every point
+              live at a frame in one call. A step is kept when status = 1, the position lies
+              inside [0, w - 1] x [0, h - 1] (camsim's LeftImage end), and the point tracked
+              back (the same call from b to a, from no guess) returns within --fb-max-px
+              (default 1 px: Kalal et al.'s forward-backward check, camsim's default).
+              Once lost in a direction a point stays lost (occluded = True) there, at its last
+              good position; at the query frame it is the query, visible. -> SEQ/tracks.npz
+              (np.savez_compressed: tracks [N, T, 2] float32 (x, y), occluded [N, T] bool, N
+              in the truth's order). A sequence without tracks.npz gets no prediction (said).
+  flow        for every pair (frame KEY, next): forward flow from KEY to next on the grey
+              images, one method per predictions folder (--flow-method):
+                farneback  cv2.calcOpticalFlowFarneback(pyr_scale 0.5, levels 3, winsize 15,
+                           iterations 3, poly_n 5, poly_sigma 1.2, flags 0) (OpenCV's
+                           documented example values);
+                dis        cv2.DISOpticalFlow_create(DISOPTICAL_FLOW_PRESET_MEDIUM).calc.
+              -> KEY/flow.flo (Middlebury: float32 202021.25, int32 width, int32 height, then
+              u, v interleaved float32 row by row; u right, v down, pixels).
 
 cv2.setNumThreads(--threads, default 2: camsim's benchmark setting). Prints one line per task.
 Exit status: 0 done, 2 bad usage or unreadable input (message names the file).
@@ -64,7 +87,10 @@ try:
 except ImportError as e:  # a clear message instead of a traceback
     sys.exit(f"opencv_baseline.py: {e}; install scripts/requirements.txt (opencv-python-headless, numpy)")
 
-TASKS = ("edges", "corners", "blobs", "matches", "homography", "lines", "template")
+TASKS = ("edges", "corners", "blobs", "matches", "homography", "lines", "template", "tracks", "flow")
+FLOW_METHODS = ("farneback", "dis")
+TRACK_TRUTH = "tracks.npz"  # the sequence's track truth (and the prediction's file name)
+FLO_MAGIC = 202021.25  # Middlebury .flo tag
 FRAME_FILES = ("image.png", "truth.exr", "labels.json")
 
 
@@ -395,8 +421,151 @@ def task_template(ds, args):
     return line
 
 
+# ---------------------------------------------------------------------------------------------
+# Tracks and flow
+
+
+def sequences(ds):
+    """Runs of frames in one folder, as camsim's eval walks them: [(seq key, folder, [frame keys])],
+    seq key "" for frames in DIR itself (a `camsim render` output)."""
+    out = []
+    for key in ds.frames:
+        parent = os.path.dirname(key)
+        if out and out[-1][0] == parent:
+            out[-1][2].append(key)
+        else:
+            folder = os.path.join(ds.root, *parent.split("/")) if parent else ds.root
+            out.append((parent, folder, [key]))
+    return out
+
+
+def read_queries(path):
+    """query_points [N, 3] (frame, y, x) of a tracks.npz, as float64."""
+    try:
+        with np.load(path) as z:
+            q = np.asarray(z["query_points"], np.float64)
+    except (OSError, ValueError, KeyError) as e:
+        raise UsageError(f"{path}: cannot read query_points ({type(e).__name__}: {e})")
+    if q.ndim != 2 or q.shape[1] != 3:
+        raise UsageError(f"{path}: query_points has shape {q.shape}, expected [N, 3]")
+    return q
+
+
+def lk_step(a, b, pts, args):
+    """Track pts [M, 2] float32 from grey image a to b: (new positions [M, 2], kept [M] bool)
+    with the status, inside-the-image and forward-backward checks of the tracks task."""
+    p0 = pts.reshape(-1, 1, 2).astype(np.float32)
+    lk = dict(winSize=(args.lk_window, args.lk_window), maxLevel=args.lk_max_level, criteria=args.lk_criteria)
+    p1, st1, _ = cv2.calcOpticalFlowPyrLK(a, b, p0, None, **lk)
+    back, st2, _ = cv2.calcOpticalFlowPyrLK(b, a, p1, None, **lk)
+    p1, back = p1.reshape(-1, 2), back.reshape(-1, 2)
+    h, w = b.shape
+    with np.errstate(invalid="ignore"):
+        fb = np.linalg.norm(back - pts, axis=1)
+        kept = ((st1.ravel() == 1) & (st2.ravel() == 1) & np.isfinite(p1).all(axis=1)
+                & (p1[:, 0] >= 0) & (p1[:, 0] <= w - 1) & (p1[:, 1] >= 0) & (p1[:, 1] <= h - 1)
+                & (fb <= args.fb_max_px))
+    return p1, kept
+
+
+def track_queries(frames, queries, args):
+    """TAP-Vid protocol on grey frames [T] for queries [N, 3] (frame, y, x): (tracks [N, T, 2]
+    float32, occluded [N, T] bool, lost steps forward + backward)."""
+    n, t_count = len(queries), len(frames)
+    qf = np.rint(queries[:, 0]).astype(int)
+    qxy = queries[:, [2, 1]].astype(np.float32)
+    tracks = np.repeat(qxy[:, None, :], t_count, axis=1)
+    occluded = np.ones((n, t_count), bool)
+    inside = (qf >= 0) & (qf < t_count)
+    occluded[np.flatnonzero(inside), qf[inside]] = False
+    lost = 0
+    for step in (1, -1):
+        live = np.zeros(n, bool)
+        pos = qxy.copy()
+        order = range(t_count) if step == 1 else range(t_count - 1, -1, -1)
+        for t in order:
+            live |= inside & (qf == t)  # points join at their query frame
+            nxt = t + step
+            if not 0 <= nxt < t_count or not live.any():
+                continue
+            idx = np.flatnonzero(live)
+            p1, kept = lk_step(frames[t], frames[nxt], pos[idx], args)
+            good, bad = idx[kept], idx[~kept]
+            pos[good] = p1[kept]
+            tracks[good, nxt] = p1[kept]
+            occluded[good, nxt] = False
+            # lost: stays lost in this direction, at its last good position (pos unchanged)
+            tracks[bad, nxt] = pos[bad]
+            live[bad] = False
+            lost += len(bad)
+        # the frames after a loss in this direction keep the last good position
+        for i in range(n):
+            if not inside[i]:
+                continue
+            rng = range(qf[i] + step, t_count if step == 1 else -1, step)
+            last = tracks[i, qf[i]]
+            for t in rng:
+                if occluded[i, t]:
+                    tracks[i, t] = last
+                else:
+                    last = tracks[i, t]
+    return tracks.astype(np.float32), occluded, lost
+
+
+def task_tracks(ds, args):
+    n_seq = n_pts = n_lost = 0
+    notes = []
+    for seq, folder, keys in sequences(ds):
+        truth = os.path.join(folder, TRACK_TRUTH)
+        label = seq or "."
+        if not os.path.isfile(truth):
+            notes.append(f"{label}: no {TRACK_TRUTH} (render with the ground truth on), no prediction")
+            continue
+        queries = read_queries(truth)
+        frames = [ds.grey(k) for k in keys]
+        tracks, occluded, lost = track_queries(frames, queries, args)
+        d = os.path.join(args.out, *seq.split("/")) if seq else args.out
+        os.makedirs(d, exist_ok=True)
+        np.savez_compressed(os.path.join(d, TRACK_TRUTH), tracks=tracks, occluded=occluded)
+        n_seq += 1
+        n_pts += len(queries)
+        n_lost += lost
+    line = (f"tracks.npz x {n_seq} sequence(s) ({n_pts} query points, {n_lost} lost in a step: "
+            f"calcOpticalFlowPyrLK {args.lk_window}x{args.lk_window}, maxLevel {args.lk_max_level}, "
+            f"{args.lk_criteria[1]} it / {args.lk_criteria[2]} px, forward-backward <= {args.fb_max_px:g} px)")
+    return "; ".join([line] + notes)
+
+
+def write_flo(path, flow):
+    """Middlebury .flo of flow [H, W, 2] (u, v) float32."""
+    flow = np.ascontiguousarray(flow, np.float32)
+    h, w = flow.shape[:2]
+    with open(path, "wb") as f:
+        np.array([FLO_MAGIC], np.float32).tofile(f)
+        np.array([w, h], np.int32).tofile(f)
+        flow.tofile(f)
+
+
+def flow_function(method):
+    """(flow of grey uint8 images a -> b as [H, W, 2] float32, its description)."""
+    if method == "farneback":
+        return (lambda a, b: cv2.calcOpticalFlowFarneback(a, b, None, 0.5, 3, 15, 3, 5, 1.2, 0),
+                "calcOpticalFlowFarneback pyr_scale 0.5, levels 3, winsize 15, iterations 3, poly_n 5, "
+                "poly_sigma 1.2")
+    dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_MEDIUM)
+    return (lambda a, b: dis.calc(a, b, None), "DISOpticalFlow PRESET_MEDIUM")
+
+
+def task_flow(ds, args):
+    fn, what = flow_function(args.flow_method)
+    for a, b in ds.pairs:
+        write_flo(os.path.join(out_dir(args, a), "flow.flo"), fn(ds.grey(a), ds.grey(b)))
+    return f"flow.flo x {len(ds.pairs)} pair(s) ({args.flow_method}: {what})"
+
+
 RUN = {"edges": task_edges, "corners": task_corners, "blobs": task_blobs, "matches": task_matches,
-       "homography": task_homography, "lines": task_lines, "template": task_template}
+       "homography": task_homography, "lines": task_lines, "template": task_template,
+       "tracks": task_tracks, "flow": task_flow}
 
 
 def parse_args(argv):
@@ -423,7 +592,16 @@ def parse_args(argv):
     ap.add_argument("--lines-high", type=float, default=100.0, help="lines: Canny high threshold (default 100)")
     ap.add_argument("--hough-votes", type=int, default=30,
                     help="lines: HoughLines votes at 320 x 240, scaled with the diagonal (default 30)")
+    ap.add_argument("--lk-window", type=int, default=15,
+                    help="tracks: calcOpticalFlowPyrLK winSize (default 15: camsim's 7 px half window)")
+    ap.add_argument("--lk-max-level", type=int, default=3,
+                    help="tracks: calcOpticalFlowPyrLK maxLevel (default 3: 4 levels, as camsim's)")
+    ap.add_argument("--fb-max-px", type=float, default=1.0,
+                    help="tracks: forward-backward round trip above which a point is lost, px (default 1)")
+    ap.add_argument("--flow-method", choices=FLOW_METHODS, default="farneback",
+                    help="flow: farneback (default) or dis; one method per predictions folder")
     args = ap.parse_args(argv)
+    args.lk_criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 30, 0.01)
     explicit = args.tasks is not None
     tasks = [t.strip() for t in (args.tasks or ",".join(TASKS)).split(",") if t.strip()]
     unknown = [t for t in tasks if t not in TASKS]
@@ -431,6 +609,8 @@ def parse_args(argv):
         ap.error(f"unknown task(s) {unknown}; choose from {','.join(TASKS)}")
     if args.threads < 1 or not 1 <= args.canny_step <= 255 or args.subpix_half < 1:
         ap.error("--threads, --canny-step (1..255) and --subpix-half must be positive")
+    if args.lk_window < 3 or args.lk_window % 2 == 0 or args.lk_max_level < 0 or not args.fb_max_px > 0:
+        ap.error("--lk-window must be odd and >= 3, --lk-max-level >= 0, --fb-max-px > 0")
     if "template" in tasks and not args.queries:
         if explicit:
             ap.error("the template task needs --queries QUERIES.json (from `camsim eval template`)")

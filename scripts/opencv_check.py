@@ -2,7 +2,8 @@
 """camsim's vision algorithms against OpenCV (a scripts/test.sh step).
 
 Usage: opencv_check.py --camsim PATH/TO/camsim [--scene scenes/eval.toml] [--out DIR]
-                       [--only filters|scores] [--tasks edges,corners,...] [--threads 2]
+                       [--only filters|scores|tracking] [--tasks edges,corners,...]
+                       [--tracking-spec scenes/tracking.toml] [--threads 2]
 
 (a) Filters, value by value. A deterministic 160 x 120 8-bit test image (smooth ramps, a
     checkerboard, a disc, thin lines, black and white patches, seeded Gaussian noise; PNG) goes
@@ -35,9 +36,23 @@ Usage: opencv_check.py --camsim PATH/TO/camsim [--scene scenes/eval.toml] [--out
     has a non-zero error): slack = 2 sqrt(p1 (1 - p1) / (n1 + 2) + p2 (1 - p2) / (n2 + 2)).
     A headline without a count, or outside [0, 1], gets no slack (said in the table). Tasks
     in KNOWN_GAPS below are reported as `KNOWN GAP: ...` lines instead of failing.
+(c) Tracking and flow. `camsim generate SPEC` (default scenes/tracking.toml: 3 sequences of
+    8 frames at 320 x 240, moving camera and moving objects, textured; about 2 minutes with
+    the scoring on 2 busy cores, most of it the render) writes a sequence set
+    with its track truth (SEQ/tracks.npz) and flow truth; scripts/opencv_baseline.py writes
+    OpenCV's tracks (calcOpticalFlowPyrLK from each query point, forward-backward checked) and
+    its flow (Farneback, and DIS in a second folder). `camsim eval tracks` scores camsim's KLT
+    and OpenCV's tracks by TAP-Vid's Average Jaccard; camsim fails when its average_jaccard
+    trails OpenCV's by more than 2 standard errors of the paired difference over sequences
+    (metrics.json "metrics"."sequences": d_i = AJ_camsim,i - AJ_OpenCV,i, SE = sd(d) /
+    sqrt(n), the headline being the mean over sequences); with fewer than 3 sequences the
+    binomial (Agresti-Caffo) slack of part (b) on the headline counts stands in. The measured
+    gap is always printed (`TRACKS: ...`). `camsim eval flow` scores camsim's dense
+    Lucas-Kanade (default) and Horn-Schunck and OpenCV's Farneback and DIS: EPE and KITTI
+    Fl-all are tabulated and printed as a `FLOW: ...` line, with no gate.
 
-Exit status: 0 all agree, 1 a filter differs or camsim trails OpenCV (or a camsim command
-failed), 2 bad usage (a missing binary or scene file).
+Exit status: 0 all agree, 1 a filter differs or camsim trails OpenCV (scores, or tracks in
+part (c); or a camsim command failed), 2 bad usage (a missing binary or scene file).
 """
 
 import argparse
@@ -296,6 +311,155 @@ def check_scores(camsim, scene, work, tasks, threads):
     return failures
 
 
+# ---------------------------------------------------------------------------------------------
+# (c) Tracking and flow
+
+
+def metrics_json(folder):
+    """folder/metrics.json as a dict, or a string saying what is wrong."""
+    path = os.path.join(folder, "metrics.json")
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+        if not isinstance(doc.get("metrics"), dict) or not isinstance(doc.get("headline"), dict):
+            return f'{path}: no "metrics" / "headline" object'
+        return doc
+    except OSError as e:
+        return f"{path}: {e.strerror}"
+    except ValueError as e:
+        return f"{path}: not JSON ({e})"
+
+
+def paired_gap(cam, cv):
+    """(mean difference camsim - OpenCV of average_jaccard over the sequences both score,
+    its standard error sd / sqrt(n), n) from the two metrics.json's "sequences" lists, or None
+    when fewer than 3 sequences pair up."""
+    def per_seq(doc):
+        out = {}
+        for row in doc["metrics"].get("sequences") or []:
+            v = row.get("average_jaccard")
+            if v is not None:
+                out[row.get("sequence")] = float(v)
+        return out
+    a, b = per_seq(cam), per_seq(cv)
+    keys = sorted(set(a) & set(b))
+    if len(keys) < 3:
+        return None
+    d = np.array([a[k] - b[k] for k in keys])
+    return float(d.mean()), float(d.std(ddof=1) / math.sqrt(len(d))), len(d)
+
+
+def fmt_opt(v, spec=".4g"):
+    return "n/a" if v is None else format(float(v), spec)
+
+
+def check_tracking(camsim, spec, work, threads):
+    ds = os.path.join(work, "track_ds")
+    outs = {name: os.path.join(work, name) for name in (
+        "track_cv", "track_cv_dis", "track_camsim_tracks", "track_cv_tracks", "track_camsim_flow_lk",
+        "track_camsim_flow_hs", "track_cv_flow_farneback", "track_cv_flow_dis")}
+    for d in [ds, *outs.values()]:
+        shutil.rmtree(d, ignore_errors=True)  # only the folders this check writes
+    print(f"== (c) tracking and flow: camsim eval tracks / flow vs OpenCV {cv2.__version__} ({threads} threads) "
+          f"on `camsim generate {os.path.relpath(spec, ROOT)}`")
+    if run([camsim, "generate", spec, "--out", ds, "--quiet"], "generate").returncode != 0:
+        return 1
+    seqs = sorted(e.name for e in os.scandir(ds) if e.is_dir() and e.name.startswith("sequence_"))
+    truths = [os.path.join(ds, q, "tracks.npz") for q in seqs]
+    missing = [t for t in truths if not os.path.isfile(t)]
+    if not seqs or missing:
+        print(f"FAIL generate: {len(missing)} of {len(seqs)} sequence(s) without track truth tracks.npz "
+              f"(e.g. {missing[:1]})")
+        return 1
+    occ = []
+    for t in truths:
+        with np.load(t) as z:
+            occ.append((z["occluded"].shape, float(np.mean(z["occluded"])),
+                        float(np.mean(z["out_of_view"])) if "out_of_view" in z else float("nan")))
+    print("  " + "; ".join(f"{q}: {s[0]} points x {s[1]} frames, {100 * o:.1f} % occluded "
+                           f"({100 * v:.1f} % out of view)" for q, (s, o, v) in zip(seqs, occ)))
+    failures = 0
+    base = [sys.executable, os.path.join(HERE, "opencv_baseline.py"), "--dataset", ds, "--threads", str(threads)]
+    for cmd in (base + ["--out", outs["track_cv"], "--tasks", "tracks,flow", "--flow-method", "farneback"],
+                base + ["--out", outs["track_cv_dis"], "--tasks", "flow", "--flow-method", "dis"]):
+        p = run(cmd, "opencv_baseline.py")
+        for line in p.stdout.splitlines():
+            print(f"  {line}")
+        if p.returncode != 0:
+            return failures + 1
+    evals = [
+        ("track_camsim_tracks", ["tracks"], "eval tracks (camsim KLT)"),
+        ("track_cv_tracks", ["tracks", "--predictions", outs["track_cv"]], "eval tracks (OpenCV LK)"),
+        ("track_camsim_flow_lk", ["flow"], "eval flow (camsim dense LK)"),
+        ("track_camsim_flow_hs", ["flow", "--method", "horn-schunck"], "eval flow (camsim Horn-Schunck)"),
+        ("track_cv_flow_farneback", ["flow", "--predictions", outs["track_cv"]], "eval flow (OpenCV Farneback)"),
+        ("track_cv_flow_dis", ["flow", "--predictions", outs["track_cv_dis"]], "eval flow (OpenCV DIS)"),
+    ]
+    docs = {}
+    for name, args, what in evals:
+        if run([camsim, "eval", *args, "--dataset", ds, "--out", outs[name]], what).returncode != 0:
+            failures += 1
+            continue
+        doc = metrics_json(outs[name])
+        if isinstance(doc, str):
+            print(f"FAIL {what}: {doc}")
+            failures += 1
+            continue
+        docs[name] = doc
+
+    print()
+    print("| tracker | average_jaccard | delta_avg | occlusion_accuracy | AJ at 256 x 256 | median track length | points |")
+    print("|---|---|---|---|---|---|---|")
+    for name, label in (("track_camsim_tracks", "camsim KLT"), ("track_cv_tracks", "OpenCV pyramidal LK")):
+        m = docs.get(name, {}).get("metrics")
+        if m is None:
+            print(f"| {label} | failed | - | - | - | - | - |")
+            continue
+        at = m.get("at_256") or {}
+        print(f"| {label} | {fmt_opt(m.get('average_jaccard'))} | {fmt_opt(m.get('delta_avg'))} | "
+              f"{fmt_opt(m.get('occlusion_accuracy'))} | {fmt_opt(at.get('average_jaccard'))} | "
+              f"{fmt_opt(m.get('median_track_length'))} | {m.get('evaluated_points')} |")
+    cam, cv = docs.get("track_camsim_tracks"), docs.get("track_cv_tracks")
+    if cam and cv:
+        for doc, label in ((cam, "camsim"), (cv, "OpenCV")):
+            rows = doc["metrics"].get("sequences") or []
+            print(f"  per sequence AJ {label}: " + ", ".join(
+                f"{r.get('sequence')} {fmt_opt(r.get('average_jaccard'), '.3f')}" for r in rows))
+        vc, vo = float(cam["headline"]["value"]), float(cv["headline"]["value"])
+        paired = paired_gap(cam, cv)
+        if paired is not None:
+            gap, se, n = paired
+            two_se, how = 2 * se, f"paired over {n} sequences: mean difference, SE = sd / sqrt(n) = {se:.3g}"
+        else:
+            gap = vc - vo
+            s = slack(vc, cam["headline"].get("count"), vo, cv["headline"].get("count"))
+            two_se = s or 0.0
+            how = ("fewer than 3 sequences: binomial (Agresti-Caffo) on the headline counts "
+                   f"{cam['headline'].get('count')} / {cv['headline'].get('count')}")
+        trails = gap < -two_se
+        verdict = "FAIL" if trails else ("ok (below, within 2 SE)" if gap < 0 else "ok")
+        print(f"TRACKS: camsim KLT average_jaccard {vc:.4f} vs OpenCV LK {vo:.4f}: gap {gap:+.4f} "
+              f"(2 SE {two_se:.4f}, {how}) -> {verdict}")
+        failures += trails
+    print()
+    print("| flow method | EPE px | EPE noc px | EPE occ px | Fl-all | angular error deg | valid pixels |")
+    print("|---|---|---|---|---|---|---|")
+    epe = {}
+    for name, label in (("track_camsim_flow_lk", "camsim dense LK"), ("track_camsim_flow_hs", "camsim Horn-Schunck"),
+                        ("track_cv_flow_farneback", "OpenCV Farneback"), ("track_cv_flow_dis", "OpenCV DIS")):
+        m = docs.get(name, {}).get("metrics")
+        if m is None:
+            print(f"| {label} | failed | - | - | - | - | - |")
+            continue
+        epe[name] = m.get("epe")
+        print(f"| {label} | {fmt_opt(m.get('epe'))} | {fmt_opt(m.get('epe_noc'))} | {fmt_opt(m.get('epe_occ'))} | "
+              f"{fmt_opt(m.get('fl_all'))} | {fmt_opt(m.get('angular_error_deg'))} | {m.get('valid_pixels')} |")
+    print(f"FLOW: camsim dense LK epe {fmt_opt(epe.get('track_camsim_flow_lk'))} (Horn-Schunck "
+          f"{fmt_opt(epe.get('track_camsim_flow_hs'))}) vs Farneback {fmt_opt(epe.get('track_cv_flow_farneback'))} "
+          f"vs DIS {fmt_opt(epe.get('track_cv_flow_dis'))} (px, all valid pixels; lower is better; no gate)")
+    return failures
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(
         description="Compare camsim's filters value by value with OpenCV, and camsim's detectors' eval "
@@ -306,7 +470,9 @@ def main(argv=None):
                     help="scene for the scores (default scenes/eval.toml)")
     ap.add_argument("--out", default=os.path.join(ROOT, "target", "opencv-check"),
                     help="work folder (default target/opencv-check)")
-    ap.add_argument("--only", choices=("filters", "scores"), help="run one part only")
+    ap.add_argument("--only", choices=("filters", "scores", "tracking"), help="run one part only")
+    ap.add_argument("--tracking-spec", default=os.path.join(ROOT, "scenes", "tracking.toml"),
+                    help="dataset file of part (c), for camsim generate (default scenes/tracking.toml)")
     ap.add_argument("--tasks", default=",".join(TASKS), help=f"tasks of the scores (default {','.join(TASKS)})")
     ap.add_argument("--filter-image", help="8-bit image for the filters instead of the synthetic pattern")
     ap.add_argument("--threads", type=int, default=2, help="OpenCV threads of the baseline (default 2)")
@@ -318,17 +484,21 @@ def main(argv=None):
     if not camsim or not os.access(camsim, os.X_OK):
         ap.error(f"--camsim {a.camsim}: not an executable (build it: cargo build --profile ci)")
     camsim = os.path.abspath(camsim)
-    if a.only != "filters" and not os.path.isfile(a.scene):
+    if a.only in (None, "scores") and not os.path.isfile(a.scene):
         ap.error(f"--scene {a.scene}: no such file")
+    if a.only in (None, "tracking") and not os.path.isfile(a.tracking_spec):
+        ap.error(f"--tracking-spec {a.tracking_spec}: no such file")
     if a.filter_image and not os.path.isfile(a.filter_image):
         ap.error(f"--filter-image {a.filter_image}: no such file")
     cv2.setNumThreads(a.threads)
     os.makedirs(a.out, exist_ok=True)
     failures = 0
-    if a.only != "scores":
+    if a.only in (None, "filters"):
         failures += check_filters(camsim, a.out, a.filter_image)
-    if a.only != "filters":
+    if a.only in (None, "scores"):
         failures += check_scores(camsim, os.path.abspath(a.scene), a.out, tasks, a.threads)
+    if a.only in (None, "tracking"):
+        failures += check_tracking(camsim, os.path.abspath(a.tracking_spec), a.out, a.threads)
     print(f"opencv check: {'OK' if not failures else f'{failures} failure(s)'}")
     return 1 if failures else 0
 

@@ -12,7 +12,9 @@ Renders scenes/motion.toml (two frames, small) with its ground truth, then for e
     at the other time and the code within [0, 65535]);
   - depth_mm.png equals round(depth_z * 1000) where valid, 0 elsewhere;
   - instance.png equals the EXR's instance_id;
-and then annotations.json with pycocotools (scripts/coco_check.py). Exits 1 on any mismatch.
+and then annotations.json with pycocotools (scripts/coco_check.py), and tracks.npz with numpy
+(TAP-Vid layout: keys, shapes, dtypes; visible track points inside the image; each query on
+its own track). Exits 1 on any mismatch.
 """
 
 import argparse
@@ -96,6 +98,52 @@ def check_frame(d, problems):
     return len(ch)
 
 
+TRACK_KEYS = {"query_points": (np.float32, 2), "tracks": (np.float32, 3), "occluded": (np.bool_, 2),
+              "out_of_view": (np.bool_, 2), "depth_m": (np.float32, 2), "blur_px": (np.float32, 2),
+              "instance_id": (np.uint32, 1), "on_keypoint": (np.bool_, 1)}
+
+
+def check_tracks(out, frames, problems):
+    """tracks.npz of the sequence in `out` (`frames` frame folders): returns the track count."""
+    path = os.path.join(out, "tracks.npz")
+    if not os.path.isfile(path):
+        problems.append(f"{path}: missing")
+        return 0
+    z = np.load(path)
+    for key, (dtype, ndim) in TRACK_KEYS.items():
+        if key not in z.files:
+            problems.append(f"{path}: key {key} missing")
+            return 0
+        if z[key].dtype != dtype or z[key].ndim != ndim:
+            problems.append(f"{path}: {key} is {z[key].dtype} with {z[key].ndim} dims, expected {np.dtype(dtype)} "
+                            f"with {ndim}")
+    q, tr, occ = z["query_points"], z["tracks"], z["occluded"]
+    n, t = occ.shape
+    w, h = png.Reader(filename=os.path.join(out, "frame_000000", "image.png")).read()[:2]
+    shapes = {"query_points": (n, 3), "tracks": (n, t, 2), "out_of_view": (n, t), "depth_m": (n, t),
+              "blur_px": (n, t), "instance_id": (n,), "on_keypoint": (n,)}
+    for key, shape in shapes.items():
+        if z[key].shape != shape:
+            problems.append(f"{path}: {key} has shape {z[key].shape}, expected {shape}")
+            return n
+    if t != frames or n == 0:
+        problems.append(f"{path}: {n} tracks of {t} frames, expected some tracks of {frames}")
+    vis = ~occ
+    x, y = tr[..., 0][vis], tr[..., 1][vis]
+    if not (np.all(x >= -0.5) and np.all(x <= w - 0.5) and np.all(y >= -0.5) and np.all(y <= h - 0.5)):
+        problems.append(f"{path}: a visible track point lies outside the {w} x {h} image")
+    if np.any(z["out_of_view"] & ~occ):
+        problems.append(f"{path}: out_of_view without occluded")
+    if np.any(z["instance_id"] == 0):
+        problems.append(f"{path}: a track on the background")
+    k = q[:, 0].astype(int)
+    at_query = tr[np.arange(n), k]
+    if np.any(occ[np.arange(n), k]) or not np.allclose(at_query[:, 0], q[:, 2], atol=1e-3) or not np.allclose(
+            at_query[:, 1], q[:, 1], atol=1e-3):
+        problems.append(f"{path}: a track does not pass visibly through its query point (frame, y, x)")
+    return n
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--camsim", required=True)
@@ -110,12 +158,13 @@ def main():
     channels = 0
     for d in frames:
         channels = check_frame(d, problems) or channels
+    tracks = check_tracks(out, len(frames), problems) if len(frames) > 1 else 0
     coco = subprocess.run([sys.executable, os.path.join(HERE, "coco_check.py"), out])
     if coco.returncode != 0:
         problems.append(f"coco_check.py failed on {out}")
     for p in problems:
         print("FAIL", p)
-    print(f"truth check: {len(frames)} frame(s), {channels} EXR channels read by OpenEXR, "
+    print(f"truth check: {len(frames)} frame(s), {channels} EXR channels read by OpenEXR, {tracks} tracks, "
           f"{'OK' if not problems else f'{len(problems)} problem(s)'}")
     return 1 if problems else 0
 

@@ -80,6 +80,7 @@ fn eval(task: &str, dir: &Path) -> camsim::eval::report::TaskReport {
         predictions: None,
         overlays: 1,
         threads: None,
+        method: None,
     };
     let task = camsim::eval::find(task).unwrap();
     camsim::eval::run(&*task, dir, &out, &options, &camsim::progress::Silent).unwrap()

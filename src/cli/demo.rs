@@ -150,10 +150,12 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         truth_sheet.display()
     );
     // The classical detectors scored on that sequence: Canny against the boundary truth,
-    // Harris against the projected corners, with overlays of hits and misses.
+    // Harris against the projected corners, KLT against the track truth, with overlays of
+    // hits and misses (and the tracks' survival plot).
     for task in [
         &camsim::eval::edges::Edges as &dyn camsim::eval::AnyTask,
         &camsim::eval::points::Points::CORNERS,
+        &camsim::eval::tracks::TracksTask,
     ] {
         let name = task.describe().name;
         let eval_out = out.join("eval").join(name);
@@ -161,6 +163,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
             predictions: None,
             overlays: 3,
             threads: None,
+            method: None,
         };
         let r = camsim::eval::run(
             task,
@@ -171,7 +174,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         )?;
         r.write(&eval_out)?;
         println!(
-            "  eval {:<8} {} = {:.3} ({}) -> {}/ (metrics.md, overlay_*.png)",
+            "  eval {:<8} {} = {:.3} ({}) -> {}/ (metrics.md, overlay_*.png{})",
             name,
             r.headline.name,
             r.headline.value,
@@ -181,7 +184,12 @@ pub fn run(args: &DemoArgs) -> Result<()> {
                 .or(r.table.first())
                 .map(|(k, v)| format!("{k}: {v}"))
                 .unwrap_or_default(),
-            eval_out.display()
+            eval_out.display(),
+            if r.files.iter().any(|f| f == "survival.png") {
+                ", survival.png"
+            } else {
+                ""
+            }
         );
     }
     // The EMVA 1288 measurement of the worked-example sensor, with its plots.
@@ -200,7 +208,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         &sheet,
     )?;
     println!(
-        "done: in {}/ each scene has image.png (exposed by its camera), radiance.exr (nits), irradiance.exr (lux) and camera.json; all images side by side: {} (the sensor at three ISOs: iso_series.png; EMVA 1288 plots in emva/; a labelled sequence with its ground truth in labelled/, its edge and corner evaluations in labelled/eval/)",
+        "done: in {}/ each scene has image.png (exposed by its camera), radiance.exr (nits), irradiance.exr (lux) and camera.json; all images side by side: {} (the sensor at three ISOs: iso_series.png; EMVA 1288 plots in emva/; a labelled sequence with its ground truth in labelled/, its edge, corner and tracking evaluations in labelled/eval/)",
         args.out.display(),
         sheet.display()
     );

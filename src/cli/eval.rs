@@ -25,6 +25,10 @@ pub struct EvalArgs {
     /// folders; formats in docs/evaluation.md) instead of running camsim's algorithm.
     #[arg(long)]
     pub predictions: Option<PathBuf>,
+    /// camsim's own method, for a task that has several (flow: lucas-kanade or horn-schunck;
+    /// default: the task's first).
+    #[arg(long)]
+    pub method: Option<String>,
     /// Output folder (default: DATASET/eval/TASK, or PREDICTIONS/eval/TASK).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -72,6 +76,7 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         predictions: args.predictions.clone(),
         overlays: args.overlays,
         threads: Some(args.threads.unwrap_or(0) as usize),
+        method: args.method.clone(),
     };
     let report = eval::run(
         &*task,

@@ -46,7 +46,7 @@ pub enum Command {
     Verify(verify::VerifyArgs),
     /// Write a scene as a Mitsuba 3 scene (scene.xml, PLY meshes, textures) that renders radiance.exr.
     ExportMitsuba(export_mitsuba::ExportMitsubaArgs),
-    /// Score a detector over a dataset against its ground truth: edges, corners, blobs, matches, homography, lines, template.
+    /// Score a detector over a dataset against its ground truth: edges, corners, blobs, matches, homography, lines, template, tracks, flow.
     Eval(eval::EvalArgs),
     /// Apply a vision filter (Gaussian, box, median, Sobel) to an image; writes a float EXR.
     Filter(filter::FilterArgs),

@@ -146,6 +146,7 @@ pub fn render_to(scene: &Scene, out: &Path, progress: bool, truth: bool) -> Resu
         single_frame_in_place: true,
         keep_existing: false,
         progress: ProgressUnit::Pixels,
+        track_points: camsim::truth::tracks::TrackTruthOptions::default().points,
     };
     let mut report = render_sequence(scene, out, &options, &bar)?;
     bar.finish();

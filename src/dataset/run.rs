@@ -197,6 +197,7 @@ fn sequence(spec: &DatasetSpec, i: u32, dir: &Path, progress: &dyn Progress) -> 
         single_frame_in_place: false,
         keep_existing: true,
         progress: ProgressUnit::Frames,
+        track_points: crate::truth::tracks::TrackTruthOptions::default().points,
     };
     let rendered = render_sequence(&scene, dir, &options, progress)?.frames_rendered;
     manifest::finish_sequence(dir, i, spec.frames_per_sequence)?;

@@ -104,6 +104,48 @@ impl EvalDataset {
     }
 }
 
+/// One sequence of a dataset: the frames of one folder, consecutive in key order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalSequence {
+    /// The folder's path relative to the dataset root, `/`-separated (`sequence_000001`);
+    /// empty when the frames lie in the root itself (a `camsim render` output).
+    pub key: String,
+    /// The folder holding the frame folders (and the sequence's `tracks.npz`).
+    pub dir: PathBuf,
+    /// Indices into [`EvalDataset::frames`].
+    pub frames: std::ops::Range<usize>,
+}
+
+impl EvalSequence {
+    /// The key as a report shows it: `.` for the root.
+    pub fn display_key(&self) -> &str {
+        if self.key.is_empty() { "." } else { &self.key }
+    }
+}
+
+impl EvalDataset {
+    /// The sequences: runs of frames in the same folder, in key order.
+    pub fn sequences(&self) -> Vec<EvalSequence> {
+        let mut out: Vec<EvalSequence> = Vec::new();
+        for i in 0..self.frames.len() {
+            if i > 0 && self.follows(i) {
+                if let Some(last) = out.last_mut() {
+                    last.frames.end = i + 1;
+                }
+                continue;
+            }
+            let key = self.frames[i].key.rsplit_once('/').map_or("", |(parent, _)| parent);
+            let dir = self.frames[i].dir.parent().unwrap_or(&self.root).to_path_buf();
+            out.push(EvalSequence {
+                key: key.to_string(),
+                dir,
+                frames: i..i + 1,
+            });
+        }
+        out
+    }
+}
+
 /// One side of a pair in [`EvalDataset::walk`]: the frame, its data, what was derived from it.
 pub type Visit<'a, T> = (&'a EvalFrame, &'a FrameData, &'a T);
 

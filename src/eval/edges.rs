@@ -113,6 +113,8 @@ impl Task for Edges {
             prediction_file: "edges.png",
             missing_note: "frame(s) had no edges.png: scored as empty maps",
             walk: Walk::Frames,
+            methods: &[],
+            alternative_files: &[],
         }
     }
 

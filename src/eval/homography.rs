@@ -66,6 +66,8 @@ impl Task for Homography {
             prediction_file: "homography.json",
             missing_note: MISSING_NOTE,
             walk: Walk::Pairs,
+            methods: &[],
+            alternative_files: &[],
         }
     }
 

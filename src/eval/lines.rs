@@ -135,6 +135,8 @@ impl Task for Lines {
             prediction_file: "lines.json",
             missing_note: "frame(s) had no lines.json: scored as no lines",
             walk: Walk::Frames,
+            methods: &[],
+            alternative_files: &[],
         }
     }
 

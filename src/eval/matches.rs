@@ -56,6 +56,8 @@ impl Task for Matches {
             prediction_file: "matches.csv",
             missing_note: MISSING_NOTE,
             walk: Walk::Pairs,
+            methods: &[],
+            alternative_files: &[],
         }
     }
 

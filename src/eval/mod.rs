@@ -6,6 +6,7 @@
 
 pub mod dataset;
 pub mod edges;
+pub mod flow;
 pub mod homography;
 pub mod lines;
 pub mod matches;
@@ -16,8 +17,9 @@ pub mod report;
 pub mod runner;
 pub mod task;
 pub mod template;
+pub mod tracks;
 
 pub use registry::{TASKS, find};
 pub use report::TaskReport;
 pub use runner::{AnyTask, EvalOptions, run};
-pub use task::{Context, Scores, Task, TaskInfo, Walk};
+pub use task::{Context, MethodInfo, Scores, Task, TaskInfo, Walk};

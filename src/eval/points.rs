@@ -236,6 +236,8 @@ impl Task for Points {
                 prediction_file: "corners.csv",
                 missing_note: "frame(s) had no corners file: scored as no detections",
                 walk: Walk::FramesAndPairs,
+                methods: &[],
+                alternative_files: &[],
             },
             PointTask::Blobs => TaskInfo {
                 name: "blobs",
@@ -244,6 +246,8 @@ impl Task for Points {
                 prediction_file: "blobs.csv",
                 missing_note: "frame(s) had no blobs file: scored as no detections",
                 walk: Walk::FramesAndPairs,
+                methods: &[],
+                alternative_files: &[],
             },
         }
     }

@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::de::DeserializeOwned;
 
 use super::dataset::EvalDataset;
-use super::task::TaskInfo;
+use super::task::{TaskInfo, Walk};
 use crate::error::{Error, Result};
 use crate::vision::gray::GrayImage;
 
@@ -18,6 +18,16 @@ pub fn input_error(path: &Path, line: usize, message: String) -> Error {
         line,
         column: 1,
         message,
+    }
+}
+
+/// A prediction file that does not decode (a malformed `.flo`, npz or PNG) is bad input
+/// (exit code 2), not a failure of camsim: its [`Error::Format`] becomes a usage error
+/// naming the file; other errors pass unchanged.
+pub fn bad_prediction(error: Error) -> Error {
+    match error {
+        Error::Format { path, message } => Error::Usage(format!("{}: {message}", path.display())),
+        other => other,
     }
 }
 
@@ -167,20 +177,24 @@ pub fn missing_predictions(dataset: &EvalDataset, info: &TaskInfo, pred: &Path) 
             }
         )));
     }
-    let (file, pairwise) = (info.prediction_file, info.walk.pairwise());
-    let keys: Vec<&str> = if pairwise {
-        dataset
-            .pairs()
-            .iter()
-            .map(|&(a, _)| dataset.frames[a].key.as_str())
-            .collect()
-    } else {
-        dataset.frames.iter().map(|f| f.key.as_str()).collect()
+    let file = info.prediction_file;
+    let sequences = dataset.sequences();
+    let (keys, items): (Vec<&str>, &str) = match info.walk {
+        Walk::Pairs => (
+            dataset
+                .pairs()
+                .iter()
+                .map(|&(a, _)| dataset.frames[a].key.as_str())
+                .collect(),
+            "frame pairs",
+        ),
+        Walk::Sequences => (sequences.iter().map(|s| s.key.as_str()).collect(), "sequences"),
+        Walk::Frames | Walk::FramesAndPairs => (dataset.frames.iter().map(|f| f.key.as_str()).collect(), "frames"),
     };
     let missing: Vec<String> = keys
         .iter()
-        .filter(|k| std::fs::metadata(pred.join(k).join(file)).is_err())
-        .map(|k| k.to_string())
+        .filter(|k| !prediction_exists(&pred.join(k), info))
+        .map(|k| if k.is_empty() { ".".to_string() } else { k.to_string() })
         .collect();
     if !keys.is_empty() && missing.len() == keys.len() {
         return Err(Error::Usage(format!(
@@ -188,12 +202,19 @@ pub fn missing_predictions(dataset: &EvalDataset, info: &TaskInfo, pred: &Path) 
              docs/evaluation.md)",
             pred.display(),
             keys.len(),
-            if pairwise { "frame pairs" } else { "frames" },
+            items,
             dataset.root.display(),
             pred.join(keys[0]).join(file).display()
         )));
     }
     Ok(missing)
+}
+
+/// True when the folder `dir` holds the task's prediction file (or one of its alternatives).
+fn prediction_exists(dir: &Path, info: &TaskInfo) -> bool {
+    std::iter::once(info.prediction_file)
+        .chain(info.alternative_files.iter().copied())
+        .any(|f| std::fs::metadata(dir.join(f)).is_ok())
 }
 
 /// `homography.json`: per planar object, `H` from this frame's pixels to the next frame's.

@@ -2,7 +2,7 @@
 //! its parser all come from [`TASKS`]. Adding a task is one line here (and its file).
 
 use super::runner::AnyTask;
-use super::{edges, homography, lines, matches, points, template};
+use super::{edges, flow, homography, lines, matches, points, template, tracks};
 
 /// Builds a task.
 pub type Constructor = fn() -> Box<dyn AnyTask>;
@@ -17,6 +17,8 @@ pub const TASKS: &[(&str, Constructor)] = &[
     ("homography", || Box::new(homography::Homography)),
     ("lines", || Box::new(lines::Lines)),
     ("template", || Box::new(template::Template)),
+    ("tracks", || Box::new(tracks::TracksTask)),
+    ("flow", || Box::new(flow::Flow)),
 ];
 
 /// The task named `name`, if there is one.

@@ -6,7 +6,7 @@
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
-use super::dataset::EvalDataset;
+use super::dataset::{EvalDataset, FrameData};
 use super::predictions::missing_predictions;
 use super::report::TaskReport;
 use super::task::{Context, Scores, Task, TaskInfo, Walk};
@@ -23,6 +23,8 @@ pub struct EvalOptions {
     /// Worker threads (0: all cores); None runs on the caller's pool. Scores are identical
     /// for any count.
     pub threads: Option<usize>,
+    /// camsim's built-in method by name (`--method`; None: the task's default).
+    pub method: Option<String>,
 }
 
 /// A [`Task`] behind a pointer: what the registry holds and [`run`] takes. Every `Task`
@@ -50,10 +52,27 @@ fn drive<T: Task>(task: &T, dataset: &EvalDataset, cx: &mut Context<'_>, progres
     let info = Task::info(task);
     let total = match info.walk {
         Walk::Pairs => dataset.pairs().len(),
-        Walk::Frames | Walk::FramesAndPairs => dataset.frames.len(),
+        Walk::Frames | Walk::FramesAndPairs | Walk::Sequences => dataset.frames.len(),
     };
     progress.start(total as u64, &format!("eval {}", info.name));
-    let state = task.start(dataset, cx)?;
+    let mut state = task.start(dataset, cx)?;
+    if info.walk == Walk::Sequences {
+        for (index, sequence) in dataset.sequences().iter().enumerate() {
+            let mut kept = Vec::with_capacity(sequence.frames.len());
+            for i in sequence.frames.clone() {
+                let frame = &dataset.frames[i];
+                let data = FrameData::load(frame)?;
+                kept.push(task.frame(cx, &mut state, i, frame, &data)?);
+                progress.advance(1);
+            }
+            task.sequence(cx, &mut state, index, sequence, kept)?;
+        }
+        progress.finish();
+        if cx.missing_count() > 0 {
+            cx.note(format!("{} {}", cx.missing_count(), info.missing_note));
+        }
+        return task.finish(cx, state);
+    }
     // Both hooks need the totals and the context; the walk calls them one at a time.
     let shared = RefCell::new((state, cx));
     dataset.walk(
@@ -98,22 +117,28 @@ pub fn run(
 ) -> Result<TaskReport> {
     on_threads(options.threads, || {
         let info = task.describe();
+        let method = info.method(options.method.as_deref())?;
+        if method.is_some() && options.predictions.is_some() && options.method.is_some() {
+            return Err(Error::Usage(
+                "--method chooses camsim's own method; it cannot be combined with --predictions".into(),
+            ));
+        }
         let dataset = EvalDataset::open(dataset_dir)?;
         let missing = match &options.predictions {
             Some(pred) => missing_predictions(&dataset, &info, pred)?,
             None => Vec::new(),
         };
         std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-        let mut cx = Context::new(options.predictions.as_deref(), out, options.overlays);
+        let mut cx = Context::new(options.predictions.as_deref(), out, options.overlays).with_method(method);
         let scores = task.evaluate(&dataset, &mut cx, progress)?;
         let (files, mut notes) = cx.into_records();
         let mut metrics = scores.metrics;
         if !missing.is_empty() {
             let (file, pairwise) = (info.prediction_file, info.walk.pairwise());
-            let (of, items) = if pairwise {
-                (dataset.pairs().len(), "pairs (named by their first frame)")
-            } else {
-                (dataset.frames.len(), "frames")
+            let (of, items) = match info.walk {
+                Walk::Pairs => (dataset.pairs().len(), "pairs (named by their first frame)"),
+                Walk::Sequences => (dataset.sequences().len(), "sequences"),
+                Walk::Frames | Walk::FramesAndPairs => (dataset.frames.len(), "frames"),
             };
             notes.push(format!(
                 "no {file} for {} of the {of} {items}: {}",
@@ -131,12 +156,12 @@ pub fn run(
             task: info.name.to_string(),
             source: match &options.predictions {
                 Some(p) => format!("predictions {}", p.display()),
-                None => format!("camsim {}", info.algorithm),
+                None => format!("camsim {}", method.map_or(info.algorithm, |m| m.algorithm)),
             },
             dataset: dataset_dir.display().to_string(),
             frames: dataset.frames.len(),
             pairs: match info.walk {
-                Walk::Frames => 0,
+                Walk::Frames | Walk::Sequences => 0,
                 Walk::FramesAndPairs | Walk::Pairs => dataset.pairs().len(),
             },
             headline: scores.headline,

@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::dataset::{EvalDataset, EvalFrame, FrameData, Visit};
+use super::dataset::{EvalDataset, EvalFrame, EvalSequence, FrameData, Visit};
 use super::report::Headline;
 use crate::error::Result;
 use crate::report::overlay::Overlay;
@@ -28,6 +28,10 @@ pub enum Walk {
     /// Every pair of consecutive frames (each frame still read once): predictions per pair
     /// in the first frame's folder, progress per pair, `pairs` counts the pairs.
     Pairs,
+    /// Every sequence (the frames of one folder) as a whole, after each of its frames: what
+    /// [`Task::frame`] keeps of all its frames goes to [`Task::sequence`]; predictions per
+    /// sequence in the sequence's folder (`PRED/SEQUENCE/FILE`), progress per frame.
+    Sequences,
 }
 
 impl Walk {
@@ -49,11 +53,57 @@ pub struct TaskInfo {
     pub algorithm: &'static str,
     /// The file a predictions folder holds per key: `PRED/KEY/<prediction_file>`.
     pub prediction_file: &'static str,
+    /// Other formats the task reads in its place (`flow_kitti.png` for `flow.flo`); a key
+    /// with any of them is not missing.
+    pub alternative_files: &'static [&'static str],
     /// The rest of the note when some keys had no prediction file, after their count:
     /// `"frame(s) had no edges.png: scored as empty maps"`.
     pub missing_note: &'static str,
-    /// Frames, frames and pairs, or pairs.
+    /// Frames, frames and pairs, pairs, or sequences.
     pub walk: Walk,
+    /// camsim's built-in methods that `--method` chooses between, the first the default;
+    /// empty when the task has one, named by `algorithm`.
+    pub methods: &'static [MethodInfo],
+}
+
+/// One of a task's built-in methods.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MethodInfo {
+    /// The name `--method` takes (`horn-schunck`).
+    pub name: &'static str,
+    /// What the report's `source` calls it (`camsim <algorithm>`).
+    pub algorithm: &'static str,
+}
+
+impl TaskInfo {
+    /// The built-in method `--method` names (None: the default), or a usage error listing
+    /// the task's methods.
+    pub fn method(&self, requested: Option<&str>) -> Result<Option<MethodInfo>> {
+        match (requested, self.methods.first()) {
+            (None, first) => Ok(first.copied()),
+            (Some(name), _) => self
+                .methods
+                .iter()
+                .find(|m| m.name == name)
+                .copied()
+                .map(Some)
+                .ok_or_else(|| {
+                    let known: Vec<&str> = self.methods.iter().map(|m| m.name).collect();
+                    crate::error::Error::Usage(if known.is_empty() {
+                        format!(
+                            "--method {name}: the {} task has one built-in method ({}), so --method is not taken",
+                            self.name, self.algorithm
+                        )
+                    } else {
+                        format!(
+                            "--method {name}: the {} task's methods are {}",
+                            self.name,
+                            known.join(", ")
+                        )
+                    })
+                }),
+        }
+    }
 }
 
 /// The task-specific part of a report; the runner adds the common fields (task, source,
@@ -103,6 +153,19 @@ pub trait Task: Sync {
         data: &FrameData,
     ) -> Result<Self::Frame>;
 
+    /// Scores sequence number `index` (walk [`Walk::Sequences`]) from what [`Task::frame`]
+    /// kept of each of its frames, in order. The default does nothing.
+    fn sequence(
+        &self,
+        _cx: &mut Context<'_>,
+        _state: &mut Self::State,
+        _index: usize,
+        _sequence: &EvalSequence,
+        _frames: Vec<Self::Frame>,
+    ) -> Result<()> {
+        Ok(())
+    }
+
     /// Scores pair number `index` of consecutive frames `a` and `b`. The default does nothing.
     fn pair(
         &self,
@@ -124,6 +187,7 @@ pub trait Task: Sync {
 #[derive(Debug)]
 pub struct Context<'a> {
     predictions: Option<&'a Path>,
+    method: Option<MethodInfo>,
     out: &'a Path,
     overlays: usize,
     files: Vec<String>,
@@ -137,6 +201,7 @@ impl<'a> Context<'a> {
     pub fn new(predictions: Option<&'a Path>, out: &'a Path, overlays: usize) -> Self {
         Self {
             predictions,
+            method: None,
             out,
             overlays,
             files: Vec::new(),
@@ -148,6 +213,18 @@ impl<'a> Context<'a> {
     /// The predictions folder, or None when camsim's own method runs.
     pub fn predictions(&self) -> Option<&'a Path> {
         self.predictions
+    }
+
+    /// The context with camsim's built-in method `method` chosen (see [`TaskInfo::method`]).
+    pub fn with_method(mut self, method: Option<MethodInfo>) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// The built-in method chosen with `--method` (or the task's default), None for a task
+    /// with one method.
+    pub fn method(&self) -> Option<MethodInfo> {
+        self.method
     }
 
     /// `PRED/KEY/FILE` when scoring predictions, else None.

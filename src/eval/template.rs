@@ -122,6 +122,8 @@ impl Task for Template {
             prediction_file: "template.json",
             missing_note: "pair(s) with queries had no template.json: scored as misses",
             walk: Walk::Pairs,
+            methods: &[],
+            alternative_files: &[],
         }
     }
 

@@ -36,6 +36,9 @@ pub const INSTANCE_PNG: &str = "instance.png";
 pub const LABELS_JSON: &str = "labels.json";
 /// A sequence's COCO annotation file, beside its frame folders.
 pub const ANNOTATIONS_JSON: &str = "annotations.json";
+/// A sequence's point-track ground truth in the TAP-Vid layout, beside its frame folders
+/// (see [`crate::truth::tracks_npz`]).
+pub const TRACKS_NPZ: &str = "tracks.npz";
 /// The picture of a frame's truth written by [`super::truth_sheet::write_truth_sheet`].
 pub const TRUTH_SHEET_PNG: &str = "truth_sheet.png";
 /// The files a folder needs to be read as a frame ([`super::bundle::is_frame_folder`]).

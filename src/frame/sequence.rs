@@ -7,10 +7,13 @@
 //! into `OUT` itself ([`SequenceOptions::single_frame_in_place`], as `camsim render` does),
 //! each file atomically. With the ground truth, `OUT/annotations.json` (COCO) is built from
 //! the frames' labels in memory ([`SequenceAnnotations`]).
+//! With [`SequenceOptions::track_points`] > 0 and frame folders, `OUT/tracks.npz` holds the
+//! sequence's point-track truth in the TAP-Vid layout ([`crate::truth::tracks_npz`]), written
+//! atomically after the frames.
 
 use super::annotations::SequenceAnnotations;
 use super::bundle::{self, FrameFolder};
-use super::names::{INSTANCE_ID, frame_dir_name};
+use super::names::{CAMERA_JSON, INSTANCE_ID, TRACKS_NPZ, frame_dir_name};
 use super::truth::FrameTruth;
 use crate::accel::Bvh;
 use crate::camera::exposure::ExposureSettings;
@@ -19,6 +22,8 @@ use crate::integrator::world::World;
 use crate::progress::{Progress, Silent};
 use crate::scene::Scene;
 use crate::truth::labels::SceneFeatures;
+use crate::truth::tracks::{TrackTruthOptions, track_truth};
+use crate::truth::tracks_npz::write_tracks_npz;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -46,6 +51,11 @@ pub struct SequenceOptions {
     pub keep_existing: bool,
     /// What the progress reports count.
     pub progress: ProgressUnit,
+    /// With the ground truth of a sequence in frame folders: the query points of its
+    /// `tracks.npz` ([`crate::truth::tracks`], seeded by the scene's render seed); 0 writes
+    /// none (the default here; `camsim render` and `camsim generate` pass
+    /// [`crate::truth::tracks::TrackTruthOptions::default`]'s 256).
+    pub track_points: usize,
 }
 
 /// What [`render_sequence`] did.
@@ -97,6 +107,8 @@ pub fn render_sequence(
         ProgressUnit::Frames => &Silent,
     };
     let mut report = SequenceReport::default();
+    // The shutter time of each frame rendered now (kept frames: read back for the tracks).
+    let mut shutters: Vec<Option<f64>> = vec![None; frames as usize];
     for k in 0..frames {
         let (dir, prefix) = if in_place {
             (out.to_path_buf(), String::new())
@@ -123,6 +135,7 @@ pub fn render_sequence(
         if let (Some(coco), Some(ft)) = (&mut coco, &written.truth) {
             coco.add(&prefix, ft);
         }
+        shutters[k as usize] = Some(written.exposure.shutter_s);
         report.files.extend(written.files);
         report.render_s += written.render_s;
         report.exposure = Some(written.exposure);
@@ -132,10 +145,66 @@ pub fn render_sequence(
             progress.advance(1);
         }
     }
+    if let Some((world, features)) = &labeller
+        && options.track_points > 0
+        && !in_place
+    {
+        report.files.push(write_tracks(
+            scene,
+            world,
+            features,
+            out,
+            &shutters,
+            options.track_points,
+        )?);
+    }
     if let Some(coco) = coco {
         report.files.push(coco.write(out)?);
     }
     Ok(report)
+}
+
+/// Writes `out/tracks.npz` ([`TRACKS_NPZ`]): the track truth of the sequence with
+/// `points` queries seeded by the scene's render seed. `shutters[k]` is frame `k`'s shutter
+/// time when it was rendered now; a kept frame's is read from its `camera.json`.
+fn write_tracks(
+    scene: &Scene,
+    world: &World,
+    features: &SceneFeatures,
+    out: &Path,
+    shutters: &[Option<f64>],
+    points: usize,
+) -> Result<PathBuf> {
+    let shutter_s = shutters
+        .iter()
+        .enumerate()
+        .map(|(k, s)| match s {
+            Some(s) => Ok(*s),
+            None => kept_shutter_s(&out.join(frame_dir_name(k as u32)).join(CAMERA_JSON)),
+        })
+        .collect::<Result<Vec<f64>>>()?;
+    let options = TrackTruthOptions {
+        points,
+        seed: scene.render.seed,
+        ..Default::default()
+    };
+    let truth = track_truth(scene, world, features, &scene.camera, &shutter_s, &options);
+    let path = out.join(TRACKS_NPZ);
+    write_tracks_npz(&path, &truth)?;
+    Ok(path)
+}
+
+/// `exposure.shutter_s` of a kept frame's `camera.json`.
+fn kept_shutter_s(path: &Path) -> Result<f64> {
+    let text = crate::input::read_text(path, "camera record", crate::input::TEXT_MAX_BYTES)?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Format {
+        path: path.to_path_buf(),
+        message: format!("cannot parse JSON: {e}"),
+    })?;
+    value["exposure"]["shutter_s"].as_f64().ok_or_else(|| Error::Format {
+        path: path.to_path_buf(),
+        message: "key `exposure.shutter_s`: expected a number (seconds)".to_string(),
+    })
 }
 
 /// Renders frame `k` of `scene` with its ground truth and writes its frame folder
@@ -203,3 +272,7 @@ fn write_frame(
         exposure: frame.imaging.settings,
     })
 }
+
+#[cfg(test)]
+#[path = "sequence_tracks_tests.rs"]
+mod tracks_tests;

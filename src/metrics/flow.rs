@@ -162,7 +162,7 @@ pub fn speed_bucket(speed: f64) -> usize {
 }
 
 /// A running mean.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Mean {
     sum: f64,
     n: usize,
@@ -221,55 +221,99 @@ pub fn flow_metrics(
     pred: &FlowPlanes,
     truth: &FlowTruth,
 ) -> Result<FlowMetrics, FlowError> {
-    let pixels = check_sizes(width, height, pred, truth)?;
-    let (mut all, mut noc, mut occ, mut ae) = (Mean::default(), Mean::default(), Mean::default(), Mean::default());
-    let (mut fl_all, mut fl_noc) = (Mean::default(), Mean::default());
-    let mut buckets = [Mean::default(); 3];
-    let mut instances: BTreeMap<u32, Mean> = BTreeMap::new();
-    for i in (0..pixels).filter(|&i| truth.valid[i]) {
-        let p = read(pred, i, ["du", "dv"])?;
-        let g = read(&truth.flow, i, ["truth du", "truth dv"])?;
-        let epe = endpoint_error(p, g);
-        let speed = g.length();
-        let outlier = if kitti_outlier(epe, speed) { 1.0 } else { 0.0 };
-        all.add(epe);
-        fl_all.add(outlier);
-        ae.add(angular_error_deg(p, g));
-        buckets[speed_bucket(speed)].add(epe);
-        if truth.occluded[i] {
-            occ.add(epe);
-        } else {
-            noc.add(epe);
-            fl_noc.add(outlier);
+    let mut totals = FlowTotals::default();
+    totals.add(width, height, pred, truth)?;
+    Ok(totals.metrics())
+}
+
+/// The running sums behind [`flow_metrics`] over any number of frames: every mean of the
+/// result is over all the valid pixels of all the frames added (Sintel's and KITTI's dataset
+/// figures are pixel-weighted the same way: the devkits sum errors and outliers over images).
+#[derive(Clone, Debug, Default)]
+pub struct FlowTotals {
+    all: Mean,
+    noc: Mean,
+    occ: Mean,
+    angular: Mean,
+    fl_all: Mean,
+    fl_noc: Mean,
+    buckets: [Mean; 3],
+    instances: BTreeMap<u32, Mean>,
+}
+
+impl FlowTotals {
+    /// Adds one frame's prediction against its truth (see [`flow_metrics`]).
+    pub fn add(&mut self, width: usize, height: usize, pred: &FlowPlanes, truth: &FlowTruth) -> Result<(), FlowError> {
+        let pixels = check_sizes(width, height, pred, truth)?;
+        for i in (0..pixels).filter(|&i| truth.valid[i]) {
+            let p = read(pred, i, ["du", "dv"])?;
+            let g = read(&truth.flow, i, ["truth du", "truth dv"])?;
+            let epe = endpoint_error(p, g);
+            let speed = g.length();
+            let outlier = if kitti_outlier(epe, speed) { 1.0 } else { 0.0 };
+            self.all.add(epe);
+            self.fl_all.add(outlier);
+            self.angular.add(angular_error_deg(p, g));
+            self.buckets[speed_bucket(speed)].add(epe);
+            if truth.occluded[i] {
+                self.occ.add(epe);
+            } else {
+                self.noc.add(epe);
+                self.fl_noc.add(outlier);
+            }
+            if let Some(ids) = truth.instance_id {
+                self.instances.entry(ids[i]).or_default().add(epe);
+            }
         }
-        if let Some(ids) = truth.instance_id {
-            instances.entry(ids[i]).or_default().add(epe);
+        Ok(())
+    }
+
+    /// The figures over everything added.
+    pub fn metrics(&self) -> FlowMetrics {
+        let per_instance = self
+            .instances
+            .iter()
+            .filter_map(|(&id, m)| {
+                Some(InstanceEpe {
+                    id,
+                    pixels: m.n,
+                    epe: m.get()?,
+                })
+            })
+            .collect();
+        FlowMetrics {
+            epe: self.all.get(),
+            epe_noc: self.noc.get(),
+            epe_occ: self.occ.get(),
+            fl_all: self.fl_all.get(),
+            fl_noc: self.fl_noc.get(),
+            angular_error_deg: self.angular.get(),
+            s0_10: self.buckets[0].get(),
+            s10_40: self.buckets[1].get(),
+            s40_plus: self.buckets[2].get(),
+            per_instance,
+            valid_pixels: self.all.n,
+            occluded_pixels: self.occ.n,
         }
     }
-    let per_instance = instances
-        .into_iter()
-        .filter_map(|(id, m)| {
-            Some(InstanceEpe {
-                id,
-                pixels: m.n,
-                epe: m.get()?,
-            })
+}
+
+/// The endpoint error of every pixel, px (NaN where the truth is invalid or either flow is
+/// not finite): the error map's values.
+pub fn epe_map(pred: &FlowPlanes, truth: &FlowTruth) -> Vec<f32> {
+    (0..truth.valid.len())
+        .map(|i| {
+            let (p, g) = (
+                DVec2::new(f64::from(pred.du[i]), f64::from(pred.dv[i])),
+                DVec2::new(f64::from(truth.flow.du[i]), f64::from(truth.flow.dv[i])),
+            );
+            if truth.valid[i] && p.is_finite() && g.is_finite() {
+                endpoint_error(p, g) as f32
+            } else {
+                f32::NAN
+            }
         })
-        .collect();
-    Ok(FlowMetrics {
-        epe: all.get(),
-        epe_noc: noc.get(),
-        epe_occ: occ.get(),
-        fl_all: fl_all.get(),
-        fl_noc: fl_noc.get(),
-        angular_error_deg: ae.get(),
-        s0_10: buckets[0].get(),
-        s10_40: buckets[1].get(),
-        s40_plus: buckets[2].get(),
-        per_instance,
-        valid_pixels: all.n,
-        occluded_pixels: occ.n,
-    })
+        .collect()
 }
 
 #[cfg(test)]

@@ -15,3 +15,4 @@ pub mod pr;
 pub mod regions;
 pub mod thin;
 pub mod tracking;
+pub mod tracking_breakdown;

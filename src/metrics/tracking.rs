@@ -234,6 +234,9 @@ pub enum TrackError {
     /// The thresholds list is empty, or a threshold is not finite and positive, px.
     #[error("thresholds must be finite and positive, got {0:?}")]
     Thresholds(Vec<f32>),
+    /// A per-point list beside the tracks does not have their shape.
+    #[error("{0}")]
+    Shape(String),
 }
 
 /// Checks that `truth`, `pred` and `query` describe the same `N` tracks of one `T`; returns `T`
@@ -292,7 +295,7 @@ fn mean_of(values: &[Option<f64>]) -> Option<f64> {
 }
 
 /// Squared distance between two points after scaling their difference by `scale`, px^2 (f64).
-fn scaled_dist2(a: Vec2, b: Vec2, scale: Vec2) -> f64 {
+pub(crate) fn scaled_dist2(a: Vec2, b: Vec2, scale: Vec2) -> f64 {
     let dx = f64::from(a.x - b.x) * f64::from(scale.x);
     let dy = f64::from(a.y - b.y) * f64::from(scale.y);
     dx * dx + dy * dy
@@ -406,51 +409,105 @@ pub fn klt_figures(
     query: &[usize],
     options: &KltOptions,
 ) -> Result<KltFigures, TrackError> {
-    let frames = check_tracks(truth, pred, query)?;
-    let horizon = query.iter().map(|&q| frames - 1 - q).max().unwrap_or(0);
-    let limit = f64::from(options.lost_threshold_px);
-    let (mut at, mut alive_at, mut ceiling_at) = (vec![0; horizon], vec![0; horizon], vec![0; horizon]);
-    let (mut drift_sum, mut drift_n) = (vec![0.0f64; horizon], vec![0usize; horizon]);
-    let (mut pred_visible, mut false_tracks) = (0usize, 0usize);
-    let mut lengths = Vec::with_capacity(query.len());
-    for (n, &q) in query.iter().enumerate() {
-        let (mut alive, mut truth_alive, mut length) = (true, true, 0usize);
-        for t in q + 1..frames {
-            let i = t - q - 1;
-            let vis = !truth.occluded[n][t];
-            let pred_vis = !pred.occluded[n][t];
-            let err = scaled_dist2(pred.points[n][t], truth.points[n][t], Vec2::ONE).sqrt();
-            alive &= vis && pred_vis && err < limit;
-            truth_alive &= vis;
-            at[i] += 1;
-            alive_at[i] += usize::from(alive);
-            ceiling_at[i] += usize::from(truth_alive);
-            length += usize::from(alive);
-            if pred_vis {
-                pred_visible += 1;
-                false_tracks += usize::from(!vis);
-                if vis {
-                    drift_sum[i] += err;
-                    drift_n[i] += 1;
+    let mut totals = KltTotals::new(options);
+    totals.add(truth, pred, query)?;
+    Ok(totals.figures())
+}
+
+/// The counts behind [`klt_figures`], pooled over any number of videos (of any lengths): every
+/// track of every video added counts once, as if they were one video's tracks.
+#[derive(Clone, Debug, Default)]
+pub struct KltTotals {
+    limit_px: f64,
+    at: Vec<usize>,
+    alive_at: Vec<usize>,
+    ceiling_at: Vec<usize>,
+    drift_sum: Vec<f64>,
+    drift_n: Vec<usize>,
+    pred_visible: usize,
+    false_tracks: usize,
+    lengths: Vec<usize>,
+}
+
+impl KltTotals {
+    /// Empty totals with the loss threshold of `options`.
+    pub fn new(options: &KltOptions) -> Self {
+        Self {
+            limit_px: f64::from(options.lost_threshold_px),
+            ..Self::default()
+        }
+    }
+
+    /// Adds one video's tracks (see [`klt_figures`]).
+    pub fn add(&mut self, truth: &Tracks, pred: &Tracks, query: &[usize]) -> Result<(), TrackError> {
+        let frames = check_tracks(truth, pred, query)?;
+        let horizon = query.iter().map(|&q| frames - 1 - q).max().unwrap_or(0);
+        if horizon > self.at.len() {
+            for list in [
+                &mut self.at,
+                &mut self.alive_at,
+                &mut self.ceiling_at,
+                &mut self.drift_n,
+            ] {
+                list.resize(horizon, 0);
+            }
+            self.drift_sum.resize(horizon, 0.0);
+        }
+        for (n, &q) in query.iter().enumerate() {
+            let (mut alive, mut truth_alive, mut length) = (true, true, 0usize);
+            for t in q + 1..frames {
+                let i = t - q - 1;
+                let vis = !truth.occluded[n][t];
+                let pred_vis = !pred.occluded[n][t];
+                let err = scaled_dist2(pred.points[n][t], truth.points[n][t], Vec2::ONE).sqrt();
+                alive &= vis && pred_vis && err < self.limit_px;
+                truth_alive &= vis;
+                self.at[i] += 1;
+                self.alive_at[i] += usize::from(alive);
+                self.ceiling_at[i] += usize::from(truth_alive);
+                length += usize::from(alive);
+                if pred_vis {
+                    self.pred_visible += 1;
+                    self.false_tracks += usize::from(!vis);
+                    if vis {
+                        self.drift_sum[i] += err;
+                        self.drift_n[i] += 1;
+                    }
                 }
             }
+            self.lengths.push(length);
         }
-        lengths.push(length);
+        Ok(())
     }
-    Ok(KltFigures {
-        frames_since_query: (1..=horizon).collect(),
-        survival: alive_at.iter().zip(&at).map(|(&a, &n)| fraction(a, n)).collect(),
-        survival_ceiling: ceiling_at.iter().zip(&at).map(|(&a, &n)| fraction(a, n)).collect(),
-        tracks_at: at,
-        median_track_length: median(lengths),
-        drift_px: drift_sum
-            .iter()
-            .zip(&drift_n)
-            .map(|(&s, &n)| (n > 0).then(|| s / n as f64))
-            .collect(),
-        drift_points: drift_n,
-        false_track_rate: fraction(false_tracks, pred_visible),
-    })
+
+    /// The figures over every video added.
+    pub fn figures(&self) -> KltFigures {
+        KltFigures {
+            frames_since_query: (1..=self.at.len()).collect(),
+            survival: self
+                .alive_at
+                .iter()
+                .zip(&self.at)
+                .map(|(&a, &n)| fraction(a, n))
+                .collect(),
+            survival_ceiling: self
+                .ceiling_at
+                .iter()
+                .zip(&self.at)
+                .map(|(&a, &n)| fraction(a, n))
+                .collect(),
+            tracks_at: self.at.clone(),
+            median_track_length: median(self.lengths.clone()),
+            drift_px: self
+                .drift_sum
+                .iter()
+                .zip(&self.drift_n)
+                .map(|(&s, &n)| (n > 0).then(|| s / n as f64))
+                .collect(),
+            drift_points: self.drift_n.clone(),
+            false_track_rate: fraction(self.false_tracks, self.pred_visible),
+        }
+    }
 }
 
 #[cfg(test)]

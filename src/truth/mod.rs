@@ -9,3 +9,5 @@ pub mod homography;
 pub mod labels;
 pub mod lines;
 pub mod rle;
+pub mod tracks;
+pub mod tracks_npz;

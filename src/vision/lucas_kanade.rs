@@ -206,6 +206,100 @@ pub fn lucas_kanade_from(
     result
 }
 
+/// [`lucas_kanade_from`] under OpenCV `calcOpticalFlowPyrLK`'s border rule instead of the
+/// module's strict one: the windows may lie partly outside A or B. The template keeps only
+/// the window samples whose central differences lie inside A (the minimum eigenvalue is that
+/// of their `G / N`), and each update uses only those of them whose position in B, at the
+/// current estimate, lies in `[0, w - 1] x [0, h - 1]` of B (`G` and `b` over those), so no
+/// value outside either image enters an update. The result is [`LkStatus::OutOfImage`] only
+/// when fewer than a quarter of the window's samples are kept (in A, or in B at an
+/// estimate), when the window in B no longer overlaps B (its centre further than `h`
+/// outside, checked before the start and after every update), when an image is empty, or
+/// when the point or guess is not finite. Everything else (steps, stop rule, min-eigenvalue test, result fields) is that
+/// of [`lucas_kanade_from`]. For the coarse levels of a pyramid
+/// ([`crate::vision::pyramidal_lk`]), where a window covers `2^L` times more of the scene and
+/// a point near the border would otherwise find no level to start from.
+pub fn lucas_kanade_replicated(
+    a: &LkImage,
+    b: &GrayImage,
+    point: Vec2,
+    guess: Vec2,
+    options: &LucasKanadeOptions,
+) -> LucasKanadeResult {
+    let mut result = LucasKanadeResult {
+        displacement: guess,
+        status: LkStatus::OutOfImage,
+        iterations: 0,
+        residual: 0.0,
+        min_eigenvalue: 0.0,
+    };
+    if !(point.is_finite() && guess.is_finite()) {
+        result.displacement = Vec2::ZERO;
+        return result;
+    }
+    let h = options.half_window_px as f32;
+    if !window_overlaps(point, h, &a.image) || !window_overlaps(point + guess, h, b) {
+        return result;
+    }
+    // Only the window's samples whose gradients lie inside A (replicated values outside have
+    // no gradient across the border, which the edge pixels' gradients would contradict);
+    // fewer than a quarter of the window is out of image.
+    let template = Template::sample_inside(a, point, options.half_window_px);
+    let full = (2 * options.half_window_px + 1).pow(2);
+    if 4 * template.values.len() < full {
+        return result;
+    }
+    result.min_eigenvalue = template.min_eigenvalue() as f32;
+    if result.min_eigenvalue.is_nan() || result.min_eigenvalue < options.min_eigenvalue {
+        result.status = LkStatus::IllConditioned;
+        return result;
+    }
+    let mut d = guess;
+    let mut diff = vec![0.0f32; template.values.len()];
+    let mut keep = vec![true; template.values.len()];
+    for _ in 0..options.max_iterations {
+        // The samples whose position in B lies inside B: a replicated edge value is not the
+        // scene there, and would pull the estimate towards the border.
+        let (residual, kept) = template.difference_inside(b, point + d, &mut diff, &mut keep);
+        if 4 * kept < full {
+            return result;
+        }
+        result.residual = residual;
+        let eta = template.solve_kept(&diff, &keep);
+        result.iterations += 1;
+        if !eta.is_finite() {
+            result.status = LkStatus::NotConverged;
+            return result;
+        }
+        d += eta;
+        if !window_overlaps(point + d, h, b) {
+            return result;
+        }
+        result.displacement = d;
+        if eta.length() < options.epsilon_px {
+            let (residual, kept) = template.difference_inside(b, point + d, &mut diff, &mut keep);
+            if kept > 0 {
+                result.residual = residual;
+            }
+            result.status = LkStatus::Converged;
+            return result;
+        }
+    }
+    let (residual, kept) = template.difference_inside(b, point + d, &mut diff, &mut keep);
+    if kept > 0 {
+        result.residual = residual;
+    }
+    result.status = LkStatus::NotConverged;
+    result
+}
+
+/// Whether `image` is not empty and the square `[c - h, c + h]^2` overlaps
+/// `[0, w - 1] x [0, h - 1]` (pixel centres at integers).
+fn window_overlaps(c: Vec2, h: f32, image: &GrayImage) -> bool {
+    let (w, ht) = (image.width as f32, image.height as f32);
+    image.width > 0 && image.height > 0 && c.x >= -h && c.y >= -h && c.x <= w - 1.0 + h && c.y <= ht - 1.0 + h
+}
+
 /// Whether the square `[c - h, c + h]^2` lies in `[margin, w - 1 - margin] x [margin, h - 1 -
 /// margin]` of `image` (pixel centres at integers).
 fn window_inside(c: Vec2, h: f32, margin: f32, image: &GrayImage) -> bool {
@@ -254,6 +348,41 @@ impl Template {
         }
     }
 
+    /// [`Template::sample`] keeping only the offsets whose position `u + o` lies in
+    /// `[1, w - 2] x [1, h - 2]` of A (central differences inside the image).
+    fn sample_inside(a: &LkImage, u: Vec2, half: usize) -> Self {
+        let mut t = Self::sample(a, u, half);
+        let (w, h) = (a.image.width as f32, a.image.height as f32);
+        let keep: Vec<bool> = t
+            .offsets
+            .iter()
+            .map(|o| {
+                let q = u + *o;
+                q.x >= 1.0 && q.y >= 1.0 && q.x <= w - 2.0 && q.y <= h - 2.0
+            })
+            .collect();
+        let filter = |v: &[f32]| -> Vec<f32> { v.iter().zip(&keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect() };
+        t.values = filter(&t.values);
+        t.gx = filter(&t.gx);
+        t.gy = filter(&t.gy);
+        t.offsets = t
+            .offsets
+            .iter()
+            .zip(&keep)
+            .filter(|(_, k)| **k)
+            .map(|(o, _)| *o)
+            .collect();
+        let mut g = [0.0f64; 3];
+        for (&x, &y) in t.gx.iter().zip(&t.gy) {
+            let (x, y) = (x as f64, y as f64);
+            g[0] += x * x;
+            g[1] += x * y;
+            g[2] += y * y;
+        }
+        t.g = g;
+        t
+    }
+
     /// The smaller eigenvalue of `G / N`, (grey/px)^2, clamped at 0 (NaN if `G` is).
     fn min_eigenvalue(&self) -> f64 {
         let n = self.values.len() as f64;
@@ -271,6 +400,45 @@ impl Template {
             sum_sq += (*dst as f64) * (*dst as f64);
         }
         (sum_sq / diff.len().max(1) as f64).sqrt() as f32
+    }
+
+    /// [`Template::difference`] over the samples whose position `c + o` lies in
+    /// `[0, w - 1] x [0, h - 1]` of B, marked in `keep` (`diff` is 0 elsewhere): the RMS over
+    /// those, grey levels (0 when none), and their count.
+    fn difference_inside(&self, b: &GrayImage, c: Vec2, diff: &mut [f32], keep: &mut [bool]) -> (f32, usize) {
+        let (w, h) = (b.width as f32 - 1.0, b.height as f32 - 1.0);
+        let (mut sum_sq, mut n) = (0.0f64, 0usize);
+        for (((dst, k), &value), o) in diff
+            .iter_mut()
+            .zip(keep.iter_mut())
+            .zip(&self.values)
+            .zip(&self.offsets)
+        {
+            let q = c + *o;
+            *k = q.x >= 0.0 && q.y >= 0.0 && q.x <= w && q.y <= h;
+            *dst = if *k { value - b.sample_bilinear(q.x, q.y) } else { 0.0 };
+            if *k {
+                sum_sq += (*dst as f64) * (*dst as f64);
+                n += 1;
+            }
+        }
+        ((sum_sq / n.max(1) as f64).sqrt() as f32, n)
+    }
+
+    /// [`Template::solve`] with `G` and `b` over the samples marked in `keep`.
+    fn solve_kept(&self, diff: &[f32], keep: &[bool]) -> Vec2 {
+        let (mut g, mut bx, mut by) = ([0.0f64; 3], 0.0f64, 0.0f64);
+        for (((&d, &x), &y), _) in diff.iter().zip(&self.gx).zip(&self.gy).zip(keep).filter(|(_, k)| **k) {
+            let (d, x, y) = (d as f64, x as f64, y as f64);
+            g[0] += x * x;
+            g[1] += x * y;
+            g[2] += y * y;
+            bx += d * x;
+            by += d * y;
+        }
+        let [a, b, c] = g;
+        let det = a * c - b * b;
+        Vec2::new(((c * bx - b * by) / det) as f32, ((a * by - b * bx) / det) as f32)
     }
 
     /// The update `eta = G^-1 b`, `b = sum dI (Ix, Iy)`, pixels (not finite if `G` is
