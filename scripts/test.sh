@@ -4,8 +4,10 @@
 # external Mitsuba 3 check (scenes/mitsuba/*.toml through `camsim export-mitsuba`, ~1.5 min on
 # 2 cores), the ground-truth format checks and the OpenCV cross-check (scripts/opencv_check.py:
 # camsim's filters against cv2's, and `camsim eval` of camsim's detectors against OpenCV's on
-# scenes/eval.toml) in a Python venv that this script creates and fills from
-# scripts/requirements.txt on first use.
+# scenes/eval.toml) and the object-detection check (scripts/detection_check.py: HOG against
+# scikit-image, the window classifier against scikit-learn, COCO AP against pycocotools, on
+# generated train and test sets; ~5 min) in a Python venv that this script creates and fills
+# from scripts/requirements.txt on first use.
 #
 # Environment: CAMSIM_SKIP_PYTHON=1 skips the Python checks (for a machine without Python).
 set -euo pipefail
@@ -49,3 +51,6 @@ echo "== Ground-truth files through second readers (OpenEXR, pypng, pycocotools)
 
 echo "== OpenCV cross-check: filters value by value, detectors' scores side by side"
 .venv/bin/python scripts/opencv_check.py --camsim target/ci/camsim
+
+echo "== Object detection: HOG vs scikit-image, windows vs scikit-learn, COCO AP vs pycocotools"
+.venv/bin/python scripts/detection_check.py --camsim target/ci/camsim --coco-example target/ci/examples/coco_eval

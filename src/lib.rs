@@ -72,6 +72,7 @@ pub mod geometry;
 pub mod image;
 pub mod input;
 pub mod integrator;
+pub mod learn;
 pub mod light;
 pub mod material;
 pub mod math;

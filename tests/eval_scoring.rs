@@ -220,6 +220,7 @@ impl camsim::eval::Task for Census {
             prediction_file: "census.txt",
             missing_note: "frame(s) had no census.txt",
             walk: camsim::eval::Walk::FramesAndPairs,
+            one_file: false,
             methods: &[],
             alternative_files: &[],
         }
@@ -318,6 +319,7 @@ fn a_task_from_outside_the_crate_runs_through_the_runner() {
         overlays: 2,
         threads: Some(2),
         method: None,
+        model: None,
     };
     let out = tmp.path().join("out");
     let r = camsim::eval::run(&Census, &ds, &out, &options, &count).unwrap();

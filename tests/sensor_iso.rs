@@ -37,7 +37,7 @@ fn wall_scene(iso: f64, nits: f64) -> String {
 fn render(scene: &Scene) -> (serde_json::Value, String, camsim::frame::Frame) {
     let frame = frame(scene);
     let dir = common::temp_dir();
-    camsim::frame::bundle::write_colour(dir.path(), &frame, &scene.sensor, 0.0).expect("frame written");
+    camsim::frame::bundle::write_colour(dir.path(), &frame, &scene.sensor, 0.0, 1.0 / 30.0).expect("frame written");
     let text = std::fs::read_to_string(dir.path().join("camera.json")).unwrap();
     (serde_json::from_str(&text).unwrap(), text, frame)
 }

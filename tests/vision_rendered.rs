@@ -81,6 +81,7 @@ fn eval(task: &str, dir: &Path) -> camsim::eval::report::TaskReport {
         overlays: 1,
         threads: None,
         method: None,
+        model: None,
     };
     let task = camsim::eval::find(task).unwrap();
     camsim::eval::run(&*task, dir, &out, &options, &camsim::progress::Silent).unwrap()

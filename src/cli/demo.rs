@@ -164,6 +164,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
             overlays: 3,
             threads: None,
             method: None,
+            model: None,
         };
         let r = camsim::eval::run(
             task,

@@ -22,13 +22,18 @@ pub struct EvalArgs {
     #[arg(long)]
     pub dataset: PathBuf,
     /// Score another tool's predictions from this folder (it mirrors the dataset's frame
-    /// folders; formats in docs/evaluation.md) instead of running camsim's algorithm.
+    /// folders; formats in docs/evaluation.md) instead of running camsim's algorithm; for
+    /// detection, one COCO results JSON file.
     #[arg(long)]
     pub predictions: Option<PathBuf>,
     /// camsim's own method, for a task that has several (flow: lucas-kanade or horn-schunck;
     /// default: the task's first).
     #[arg(long)]
     pub method: Option<String>,
+    /// A trained model for a task whose method is learnt (detection: the file `camsim train`
+    /// wrote).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
     /// Output folder (default: DATASET/eval/TASK, or PREDICTIONS/eval/TASK).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -66,17 +71,20 @@ fn task_help() -> String {
 pub fn run(args: &EvalArgs) -> Result<()> {
     let task = eval::find(&args.task).ok_or_else(|| Error::Usage(format!("no eval task `{}`", args.task)))?;
     let out = args.out.clone().unwrap_or_else(|| {
-        args.predictions
-            .as_ref()
-            .unwrap_or(&args.dataset)
-            .join("eval")
-            .join(&args.task)
+        let base = match &args.predictions {
+            // A predictions file (detection's COCO results): beside it.
+            Some(p) if p.is_file() => p.parent().unwrap_or(std::path::Path::new(".")).to_path_buf(),
+            Some(p) => p.clone(),
+            None => args.dataset.clone(),
+        };
+        base.join("eval").join(&args.task)
     });
     let options = eval::EvalOptions {
         predictions: args.predictions.clone(),
         overlays: args.overlays,
         threads: Some(args.threads.unwrap_or(0) as usize),
         method: args.method.clone(),
+        model: args.model.clone(),
     };
     let report = eval::run(
         &*task,

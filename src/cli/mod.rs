@@ -2,16 +2,20 @@
 //! `camsim` binary (declared in `main.rs`), not of the library.
 
 pub mod check;
+pub mod crops;
 pub mod demo;
 pub mod emva;
 pub mod eval;
 pub mod export_mitsuba;
 pub mod filter;
 pub mod generate;
+pub mod hog;
 pub mod meter;
 pub mod optics;
 pub mod progress;
 pub mod render;
+pub mod train;
+pub mod train_window;
 pub mod verify;
 
 use clap::{Parser, Subcommand};
@@ -50,6 +54,12 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Apply a vision filter (Gaussian, box, median, Sobel) to an image; writes a float EXR.
     Filter(filter::FilterArgs),
+    /// HOG descriptor of an image (Dalal-Triggs, or skimage's hard binning) as a float32 .npy.
+    Hog(hog::HogArgs),
+    /// Export training crops for window classifiers: positives (with mirrors), random and hard negatives, crops.csv.
+    Crops(crops::CropsArgs),
+    /// Train a detector (hog-svm: Dalal-Triggs root filters; dpm: part-based) or a window classifier (window-svm).
+    Train(train::TrainArgs),
 }
 
 /// The worker pool of a command's `--threads` (`None`: all cores). The output of every
@@ -95,6 +105,9 @@ pub fn main() -> i32 {
         Command::ExportMitsuba(a) => export_mitsuba::run(&a),
         Command::Eval(a) => eval::run(&a),
         Command::Filter(a) => filter::run(&a),
+        Command::Hog(a) => hog::run(&a),
+        Command::Crops(a) => crops::run(&a),
+        Command::Train(a) => train::run(&a),
     };
     match result {
         Ok(()) => 0,

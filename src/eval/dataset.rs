@@ -218,6 +218,9 @@ pub struct FrameData {
     pub occlusion_bwd: Vec<u32>,
     /// Albedo luminance per pixel (`0.2126 R + 0.7152 G + 0.0722 B` of `albedo.*`).
     pub albedo_luminance: Vec<f32>,
+    /// Planar depth along the optical axis per pixel, metres (`depth_z`; `+inf` where the
+    /// pixel sees the background).
+    pub depth_z: Vec<f32>,
     /// Per-object labels (`labels.json`).
     pub objects: Vec<ObjectTruth>,
 }
@@ -261,6 +264,7 @@ impl FrameData {
             occlusion_fwd: u32_plane(OCCLUSION_FWD)?,
             flow_bwd: (f32_plane(FLOW_BWD[0])?, f32_plane(FLOW_BWD[1])?),
             occlusion_bwd: u32_plane(OCCLUSION_BWD)?,
+            depth_z: f32_plane(DEPTH_Z)?,
             objects: labels.objects,
         })
     }

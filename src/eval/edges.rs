@@ -113,6 +113,7 @@ impl Task for Edges {
             prediction_file: "edges.png",
             missing_note: "frame(s) had no edges.png: scored as empty maps",
             walk: Walk::Frames,
+            one_file: false,
             methods: &[],
             alternative_files: &[],
         }

@@ -80,6 +80,7 @@ impl Task for Flow {
             alternative_files: &["flow_kitti.png"],
             missing_note: "pair(s) had no flow.flo or flow_kitti.png: scored as zero flow",
             walk: Walk::Pairs,
+            one_file: false,
             methods: METHODS,
         }
     }

@@ -66,6 +66,7 @@ impl Task for Homography {
             prediction_file: "homography.json",
             missing_note: MISSING_NOTE,
             walk: Walk::Pairs,
+            one_file: false,
             methods: &[],
             alternative_files: &[],
         }

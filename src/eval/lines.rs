@@ -135,6 +135,7 @@ impl Task for Lines {
             prediction_file: "lines.json",
             missing_note: "frame(s) had no lines.json: scored as no lines",
             walk: Walk::Frames,
+            one_file: false,
             methods: &[],
             alternative_files: &[],
         }

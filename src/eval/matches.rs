@@ -56,6 +56,7 @@ impl Task for Matches {
             prediction_file: "matches.csv",
             missing_note: MISSING_NOTE,
             walk: Walk::Pairs,
+            one_file: false,
             methods: &[],
             alternative_files: &[],
         }

@@ -4,7 +4,11 @@
 //! [`Task`]; [`runner`] holds the skeleton they share and [`registry`] lists them. The
 //! formats and protocols are in `docs/evaluation.md`, with the steps to add a task.
 
+pub mod coco_results;
 pub mod dataset;
+pub mod detection;
+pub mod detection_physics;
+pub mod detection_plots;
 pub mod edges;
 pub mod flow;
 pub mod homography;

@@ -165,6 +165,17 @@ pub fn read_edge_png(path: &Path, width: usize, height: usize) -> Result<Option<
 /// frame at all: that is a wrong path or layout, not a detector that found nothing, and
 /// scoring it would report zeros as if they were a result.
 pub fn missing_predictions(dataset: &EvalDataset, info: &TaskInfo, pred: &Path) -> Result<Vec<String>> {
+    if info.one_file {
+        if !pred.is_file() {
+            return Err(Error::Usage(format!(
+                "--predictions {}: {} (expected the {} file for the whole dataset, see docs/evaluation.md)",
+                pred.display(),
+                if pred.exists() { "not a file" } else { "no such file" },
+                info.prediction_file
+            )));
+        }
+        return Ok(Vec::new());
+    }
     if !pred.is_dir() {
         return Err(Error::Usage(format!(
             "--predictions {}: {} (expected a folder that mirrors the dataset's frame folders, \

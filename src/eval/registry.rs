@@ -2,7 +2,7 @@
 //! its parser all come from [`TASKS`]. Adding a task is one line here (and its file).
 
 use super::runner::AnyTask;
-use super::{edges, flow, homography, lines, matches, points, template, tracks};
+use super::{detection, edges, flow, homography, lines, matches, points, template, tracks};
 
 /// Builds a task.
 pub type Constructor = fn() -> Box<dyn AnyTask>;
@@ -19,6 +19,7 @@ pub const TASKS: &[(&str, Constructor)] = &[
     ("template", || Box::new(template::Template)),
     ("tracks", || Box::new(tracks::TracksTask)),
     ("flow", || Box::new(flow::Flow)),
+    ("detection", || Box::new(detection::Detection)),
 ];
 
 /// The task named `name`, if there is one.

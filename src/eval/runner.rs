@@ -25,6 +25,8 @@ pub struct EvalOptions {
     pub threads: Option<usize>,
     /// camsim's built-in method by name (`--method`; None: the task's default).
     pub method: Option<String>,
+    /// A trained model for a task whose built-in method is learnt (`--model`).
+    pub model: Option<PathBuf>,
 }
 
 /// A [`Task`] behind a pointer: what the registry holds and [`run`] takes. Every `Task`
@@ -129,7 +131,9 @@ pub fn run(
             None => Vec::new(),
         };
         std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-        let mut cx = Context::new(options.predictions.as_deref(), out, options.overlays).with_method(method);
+        let mut cx = Context::new(options.predictions.as_deref(), out, options.overlays)
+            .with_method(method)
+            .with_model(options.model.as_deref());
         let scores = task.evaluate(&dataset, &mut cx, progress)?;
         let (files, mut notes) = cx.into_records();
         let mut metrics = scores.metrics;

@@ -61,6 +61,10 @@ pub struct TaskInfo {
     pub missing_note: &'static str,
     /// Frames, frames and pairs, pairs, or sequences.
     pub walk: Walk,
+    /// True when `--predictions` names one file for the whole dataset (the COCO results
+    /// JSON of the detection task) rather than a folder mirroring the dataset; the task's
+    /// [`Task::start`] reads it, and nothing is looked up per key.
+    pub one_file: bool,
     /// camsim's built-in methods that `--method` chooses between, the first the default;
     /// empty when the task has one, named by `algorithm`.
     pub methods: &'static [MethodInfo],
@@ -188,6 +192,7 @@ pub trait Task: Sync {
 pub struct Context<'a> {
     predictions: Option<&'a Path>,
     method: Option<MethodInfo>,
+    model: Option<&'a Path>,
     out: &'a Path,
     overlays: usize,
     files: Vec<String>,
@@ -202,6 +207,7 @@ impl<'a> Context<'a> {
         Self {
             predictions,
             method: None,
+            model: None,
             out,
             overlays,
             files: Vec::new(),
@@ -219,6 +225,18 @@ impl<'a> Context<'a> {
     pub fn with_method(mut self, method: Option<MethodInfo>) -> Self {
         self.method = method;
         self
+    }
+
+    /// The context with the trained model file `--model` names (a task whose built-in
+    /// method is learnt, such as detection's, loads it).
+    pub fn with_model(mut self, model: Option<&'a Path>) -> Self {
+        self.model = model;
+        self
+    }
+
+    /// The model file given with `--model`, if any.
+    pub fn model(&self) -> Option<&'a Path> {
+        self.model
     }
 
     /// The built-in method chosen with `--method` (or the task's default), None for a task

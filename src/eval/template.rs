@@ -122,6 +122,7 @@ impl Task for Template {
             prediction_file: "template.json",
             missing_note: "pair(s) with queries had no template.json: scored as misses",
             walk: Walk::Pairs,
+            one_file: false,
             methods: &[],
             alternative_files: &[],
         }

@@ -102,6 +102,7 @@ impl Task for TracksTask {
             alternative_files: &[],
             missing_note: "sequence(s) had no tracks.npz: scored as every point lost",
             walk: Walk::Sequences,
+            one_file: false,
             methods: &[],
         }
     }

@@ -14,10 +14,17 @@ use crate::integrator::truth::OUT_OF_VIEW;
 use crate::sensor::SensorConfig;
 use std::path::{Path, PathBuf};
 
-/// Writes the colour files of `frame` (rendered at `frame_time_s`) into `dir`:
+/// Writes the colour files of `frame` (rendered at `frame_time_s`, the sequence's frames
+/// `frame_interval_s` apart) into `dir`:
 /// `radiance.exr`, `irradiance.exr`, `raw.png` and `expected.exr` for a real sensor,
 /// `image.png` and `camera.json` (see [`colour`]). Returns the paths in that order.
-pub fn write_colour(dir: &Path, frame: &Frame, sensor: &SensorConfig, frame_time_s: f64) -> Result<Vec<PathBuf>> {
+pub fn write_colour(
+    dir: &Path,
+    frame: &Frame,
+    sensor: &SensorConfig,
+    frame_time_s: f64,
+    frame_interval_s: f64,
+) -> Result<Vec<PathBuf>> {
     let (w, h) = (frame.film.width, frame.film.height);
     let radiance = dir.join(RADIANCE_EXR);
     io::write_exr(&radiance, &colour::radiance_image(frame))?;
@@ -34,7 +41,10 @@ pub fn write_colour(dir: &Path, frame: &Frame, sensor: &SensorConfig, frame_time
         files.extend([raw_png, expected]);
     }
     let json = dir.join(CAMERA_JSON);
-    write_json(&json, &colour::camera_record(frame, sensor, frame_time_s))?;
+    write_json(
+        &json,
+        &colour::camera_record(frame, sensor, frame_time_s, frame_interval_s),
+    )?;
     files.extend([png, json]);
     Ok(files)
 }

@@ -53,9 +53,18 @@ pub fn expected_image(raw: &Raw, width: u32, height: u32) -> Image<f32> {
 }
 
 /// The `camera.json` record of `frame` at `frame_time_s` ([`crate::camera::metadata`]), with
-/// the sensor block ([`sensor_record`]) and, for a real sensor, where it clips at this ISO.
-pub fn camera_record(frame: &Frame, sensor: &SensorConfig, frame_time_s: f64) -> serde_json::Value {
+/// the time between the sequence's frames (`frame_interval_s`, the interval the motion
+/// fields `flow_fwd` / `flow_bwd` span: a pixel moving `d` px per frame is blurred over
+/// `d * shutter_s / frame_interval_s` px), the sensor block ([`sensor_record`]) and, for a real
+/// sensor, where it clips at this ISO.
+pub fn camera_record(
+    frame: &Frame,
+    sensor: &SensorConfig,
+    frame_time_s: f64,
+    frame_interval_s: f64,
+) -> serde_json::Value {
     let mut record = crate::camera::metadata::camera_json(&frame.camera, &frame.choice, &frame.imaging, frame_time_s);
+    record["frame_interval_s"] = serde_json::json!(frame_interval_s);
     record["sensor"] = sensor_record(sensor, frame);
     if frame.raw.is_some() {
         // Where this sensor clips at this ISO (78 / ISO only at or above its base ISO).

@@ -22,6 +22,7 @@
 pub mod annotations;
 pub mod bundle;
 pub mod coco;
+pub mod coco_merge;
 pub mod colour;
 pub mod labelled;
 pub mod meter;

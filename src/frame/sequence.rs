@@ -256,7 +256,13 @@ fn write_frame(
     let start = Instant::now();
     let frame = super::render_frame_at(scene, bvh, k, progress);
     let render_s = start.elapsed().as_secs_f64();
-    let mut files = bundle::write_colour(dir, &frame, &scene.sensor, scene.render.frame_time_s(k))?;
+    let mut files = bundle::write_colour(
+        dir,
+        &frame,
+        &scene.sensor,
+        scene.render.frame_time_s(k),
+        1.0 / scene.render.frame_rate,
+    )?;
     let truth = match truth {
         Some((world, features)) => {
             let ft = FrameTruth::render(scene, world, features, &frame.camera, k);

@@ -3,6 +3,10 @@
 //! homography accuracy, ...). Pure data in, scores out: they know nothing of images on disk
 //! or of the algorithms that made the predictions.
 
+pub mod detection;
+pub mod detection_breakdown;
+pub mod detection_summary;
+pub mod detection_voc;
 pub mod edge_summary;
 pub mod edges;
 pub mod error;

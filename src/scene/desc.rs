@@ -303,7 +303,8 @@ pub struct MaterialDesc {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectDesc {
-    /// `"quad"`, `"plane"`, `"box"`, `"sphere"`, `"disk"`, `"cylinder"`, `"obj"` or `"gltf"`.
+    /// `"quad"`, `"plane"`, `"box"`, `"sphere"`, `"disk"`, `"cylinder"`, `"obj"`, `"gltf"`
+    /// or `"group"` (several primitives in `parts`).
     #[serde(rename = "type")]
     pub kind: Sp<String>,
     /// A name for messages and metadata (default `object_N`).
@@ -344,6 +345,11 @@ pub struct ObjectDesc {
     /// Extra keypoints `[[x, y, z], ...]` in the object's own frame (before its transform),
     /// metres; labelled with the mesh's corners.
     pub keypoints: Option<Sp<Vec<Sp<Vec<f32>>>>>,
+    /// The primitives of a `type = "group"` object (`[[object.parts]]`), each with its own
+    /// `translate`, `rotate_deg`, `scale` and optional `material` in the group's frame: one
+    /// instance (one id, one class) made of several shapes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub parts: Option<Sp<Vec<Sp<ObjectDesc>>>>,
 }
 
 /// `[[light]]`.
@@ -434,6 +440,7 @@ default_with_type!(ObjectDesc {
     flip_normals,
     keyframes,
     keypoints,
+    parts,
 });
 default_with_type!(LightDesc {
     name,

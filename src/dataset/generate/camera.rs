@@ -1,9 +1,10 @@
 //! The camera of a generated sequence: its drawn focal length, distance and elevation from the
 //! scene centre, and its trajectory as keyed positions (always looking at the centre).
 
-use super::Sequence;
-use crate::dataset::appearance::{f, vec3};
-use crate::dataset::spec::{DatasetSpec, Trajectory};
+use super::objects::Placed;
+use super::{LENS, Sequence};
+use crate::dataset::appearance::{f, q, vec3};
+use crate::dataset::spec::{DatasetSpec, Focus, Trajectory};
 use crate::random::RandomStream;
 use crate::scene::desc::{CameraDesc, KeyDesc, sp};
 use glam::DVec3;
@@ -192,4 +193,29 @@ impl CameraPath {
         }
         d
     }
+}
+
+/// Depth of field: with `[camera] defocus_probability`, makes `desc` a thin lens with a drawn
+/// f-number, focused (along the optical axis at frame 0) on a drawn object's bounding-sphere
+/// centre or on the scene centre. Draws nothing when the probability is 0, so datasets without
+/// the key are unchanged.
+pub(super) fn defocus(seq: &Sequence, cam: &CameraPath, objects: &[Placed], desc: &mut CameraDesc) {
+    let cs = &seq.spec.camera;
+    if cs.defocus_probability <= 0.0 {
+        return;
+    }
+    let mut d = seq.draws(LENS);
+    if !d.chance(cs.defocus_probability) {
+        return;
+    }
+    let n = cs.f_number.draw(&mut d);
+    let point = match cs.focus[d.index(cs.focus.len())] {
+        Focus::Object if !objects.is_empty() => path_at(&objects[d.index(objects.len())].centre, 0.0),
+        _ => cam.target,
+    };
+    // Beyond the focal length (the loader's rule), whatever the drawn point.
+    let focus_m = (point - cam.pos0).dot(cam.fwd).max(2.0 * cam.focal_mm / 1000.0);
+    desc.model = Some(sp("thin_lens".to_string()));
+    desc.f_number = Some(sp(q(n)));
+    desc.focus_distance_m = Some(f(focus_m));
 }

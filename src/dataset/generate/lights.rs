@@ -23,7 +23,7 @@ fn light(kind: &str, name: String) -> LightDesc {
 pub(super) fn draw(
     seq: &Sequence,
     cam: &CameraPath,
-    placed: &[Placed],
+    placed: &[&Placed],
     desc: &mut SceneDesc,
     warnings: &mut Vec<String>,
 ) {

@@ -20,6 +20,8 @@
 //! Every number goes into the description rounded to 6 decimals ([`crate::dataset::appearance::q`]),
 //! as the scene files of earlier versions held them, so a dataset renders the same.
 
+pub mod assemblies;
+mod background;
 pub mod camera;
 pub mod lights;
 pub mod objects;
@@ -43,8 +45,13 @@ const LAYOUT: u64 = 2;
 const GROUND: u64 = 3;
 const LIGHTS: u64 = 4;
 const RENDER: u64 = 5;
+const BACKGROUND: u64 = 6;
+const LENS: u64 = 7;
+const DISTRACTOR_COUNT: u64 = 8;
 const OBJECT: u64 = 1 << 32;
 const OBJECT_MATERIAL: u64 = 2 << 32;
+const DISTRACTOR: u64 = 3 << 32;
+const DISTRACTOR_MATERIAL: u64 = 4 << 32;
 
 /// A generated sequence scene.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,6 +64,8 @@ pub struct GeneratedScene {
     pub requested_objects: u32,
     /// Objects placed (fewer when some did not fit).
     pub objects: u32,
+    /// `[distractors]` placed.
+    pub distractors: u32,
     /// What did not go as drawn (objects left out).
     pub warnings: Vec<String>,
 }
@@ -117,12 +126,18 @@ pub fn sequence_scene(spec: &DatasetSpec, sequence_index: u32) -> GeneratedScene
     let mut warnings = Vec::new();
     ground(&seq, &mut desc);
     let placed = objects::place(&seq, &cam, &mut desc, &mut warnings);
-    lights::draw(&seq, &cam, &placed.objects, &mut desc, &mut warnings);
+    let all = placed.all();
+    background::draw(&seq, &cam, &all, &mut desc);
+    if let Some(c) = desc.camera.as_mut() {
+        camera::defocus(&seq, &cam, &placed.objects, c.get_mut());
+    }
+    lights::draw(&seq, &cam, &all, &mut desc, &mut warnings);
     GeneratedScene {
         desc,
         header: header(&seq, &cam),
         requested_objects: placed.requested,
         objects: placed.objects.len() as u32,
+        distractors: placed.distractors.len() as u32,
         warnings,
     }
 }

@@ -1,19 +1,28 @@
 //! The objects of a generated sequence: each drawn shape, class, motion and material, placed on
-//! the ground inside the frame-0 view and clear of the camera path and of the other objects.
+//! the ground inside the frame-0 view and clear of the camera path and of the other objects;
+//! then the `[distractors]` (primitives of class `distractor`), placed the same way.
 
 use super::camera::{CameraPath, PathKey, path_at};
-use super::shapes::{ShapeGeometry, shape_geometry};
-use super::{LAYOUT, OBJECT, OBJECT_MATERIAL, Sequence};
+use super::shapes::{ShapeGeometry, primitive_geometry, shape_geometry};
+use super::{DISTRACTOR, DISTRACTOR_COUNT, DISTRACTOR_MATERIAL, LAYOUT, OBJECT, OBJECT_MATERIAL, Sequence};
 use crate::dataset::appearance::{material, q, rot_y, vec3};
-use crate::dataset::spec::Classes;
+use crate::dataset::spec::{Classes, Interval};
 use crate::random::RandomStream;
 use crate::scene::desc::{KeyDesc, ObjectDesc, SceneDesc, sp};
 use glam::DVec3;
+
+/// Class of `[distractors]` objects (background for detection, like `ground`).
+pub const DISTRACTOR_CLASS: &str = "distractor";
+
+/// Sides of distractor spheres, cylinders and disks (and a sphere's rings: half of it), fewer
+/// than a scene file's default so that clutter stays cheap to render.
+const DISTRACTOR_SEGMENTS: i64 = 24;
 
 /// Placement attempts per object before it is left out.
 pub const PLACEMENT_TRIES: u32 = 200;
 
 /// An object placed in the scene.
+#[derive(Clone, Debug)]
 pub struct Placed {
     /// Bounding-sphere centre over time (keys).
     pub centre: Vec<PathKey>,
@@ -27,6 +36,15 @@ pub struct Objects {
     pub requested: u32,
     /// Those placed, in order.
     pub objects: Vec<Placed>,
+    /// The distractors placed, in order.
+    pub distractors: Vec<Placed>,
+}
+
+impl Objects {
+    /// Objects and distractors.
+    pub fn all(&self) -> Vec<&Placed> {
+        self.objects.iter().chain(&self.distractors).collect()
+    }
 }
 
 /// The drawn motion of an object: ground velocity (m/s) and spin about +y (degrees/s).
@@ -44,15 +62,18 @@ pub(super) fn place(seq: &Sequence, cam: &CameraPath, desc: &mut SceneDesc, warn
     let mut placed: Vec<Placed> = Vec::new();
     for k in 0..requested {
         let mut d = seq.draws(OBJECT + k as u64);
-        let shape = d.index(os.types.len() + os.meshes.len());
+        let (n_types, n_meshes) = (os.types.len(), os.meshes.len());
+        let shape = d.index(n_types + n_meshes + os.assemblies.len());
         let class = match &os.classes {
-            Classes::ByType if shape < os.types.len() => os.types[shape].name().to_string(),
-            Classes::ByType => os.meshes[shape - os.types.len()].stem.clone(),
+            Classes::ByType if shape < n_types => os.types[shape].name().to_string(),
+            Classes::ByType if shape < n_types + n_meshes => os.meshes[shape - n_types].stem.clone(),
+            Classes::ByType => os.assemblies[shape - n_types - n_meshes].name().to_string(),
             Classes::Names(n) => n[d.index(n.len())].clone(),
         };
         let motion = draw_motion(seq, &mut d);
         let yaw0 = d.between(-180.0, 180.0);
-        let Some((geo, c0)) = find_place(seq, cam, shape, &motion, &placed, &mut d) else {
+        let draw_shape = |s: f64, d: &mut RandomStream| shape_geometry(seq.spec, shape, s, d);
+        let Some((geo, c0)) = find_place(seq, cam, os.size_m, &draw_shape, &motion, &placed, &mut d) else {
             warnings.push(format!(
                 "sequence {}: object {} of {requested} left out: no place for it clear of the others and \
                  inside the view after {PLACEMENT_TRIES} tries (fewer or smaller [objects], or a larger \
@@ -66,10 +87,11 @@ pub(super) fn place(seq: &Sequence, cam: &CameraPath, desc: &mut SceneDesc, warn
         let mut object = geo.object.clone();
         object.name = Some(sp(name.clone()));
         object.class = Some(sp(class));
-        let own_material = shape >= os.types.len() && os.keep_mesh_materials;
+        let own_material = shape >= n_types && shape < n_types + n_meshes && os.keep_mesh_materials;
         if !own_material {
             let mut md = seq.draws(OBJECT_MATERIAL + k as u64);
             desc.materials.insert(name.clone(), sp(material(seq.spec, &mut md)));
+            part_materials(seq, &name, &mut object, desc, &mut md);
             object.material = Some(sp(name));
         }
         pose(seq, &geo, c0, &motion, yaw0, &mut object);
@@ -84,10 +106,91 @@ pub(super) fn place(seq: &Sequence, cam: &CameraPath, desc: &mut SceneDesc, warn
             radius: geo.radius,
         });
     }
+    let distractors = place_distractors(seq, cam, &placed, desc, warnings);
     Objects {
         requested,
         objects: placed,
+        distractors,
     }
+}
+
+/// The parts of a group that name a material role: renamed `NAME_ROLE`, each role's material
+/// drawn once from `md` ([`super::assemblies::role_material`]).
+fn part_materials(seq: &Sequence, name: &str, object: &mut ObjectDesc, desc: &mut SceneDesc, md: &mut RandomStream) {
+    let Some(parts) = object.parts.as_mut() else { return };
+    for p in parts.get_mut().iter_mut() {
+        let p = p.get_mut();
+        let Some(role) = p.material.as_ref().map(|m| m.get_ref().clone()) else {
+            continue;
+        };
+        let full = format!("{name}_{role}");
+        if !desc.materials.contains_key(&full) {
+            let m = super::assemblies::role_material(seq.spec, &role, md);
+            desc.materials.insert(full.clone(), sp(m));
+        }
+        p.material = Some(sp(full));
+    }
+}
+
+/// Draws and places the `[distractors]` of `seq` (static primitives of class
+/// [`DISTRACTOR_CLASS`], named `distractor_K`), clear of the `objects` and of each other.
+fn place_distractors(
+    seq: &Sequence,
+    cam: &CameraPath,
+    objects: &[Placed],
+    desc: &mut SceneDesc,
+    warnings: &mut Vec<String>,
+) -> Vec<Placed> {
+    let ds = &seq.spec.distractors;
+    if ds.count.hi == 0 {
+        return Vec::new();
+    }
+    let requested = seq.draws(DISTRACTOR_COUNT).int(ds.count.lo, ds.count.hi);
+    let mut all: Vec<Placed> = objects.to_vec();
+    let still = Motion {
+        moving: false,
+        velocity: DVec3::ZERO,
+        spin: 0.0,
+    };
+    let mut placed = Vec::new();
+    for k in 0..requested {
+        let mut d = seq.draws(DISTRACTOR + k as u64);
+        let kind = ds.types[d.index(ds.types.len())];
+        let yaw0 = d.between(-180.0, 180.0);
+        let draw_shape = |s: f64, d: &mut RandomStream| primitive_geometry(kind, s, d);
+        let Some((geo, c0)) = find_place(seq, cam, ds.size_m, &draw_shape, &still, &all, &mut d) else {
+            warnings.push(format!(
+                "sequence {}: distractor {} of {requested} left out: no place for it after {PLACEMENT_TRIES} tries",
+                seq.i,
+                k + 1
+            ));
+            continue;
+        };
+        let name = format!("distractor_{}", k + 1);
+        let mut object = geo.object.clone();
+        object.name = Some(sp(name.clone()));
+        object.class = Some(sp(DISTRACTOR_CLASS.to_string()));
+        match object.kind.get_ref().as_str() {
+            "sphere" => {
+                object.segments = Some(sp(DISTRACTOR_SEGMENTS));
+                object.rings = Some(sp(DISTRACTOR_SEGMENTS / 2));
+            }
+            "cylinder" | "disk" => object.segments = Some(sp(DISTRACTOR_SEGMENTS)),
+            _ => {}
+        }
+        let mut md = seq.draws(DISTRACTOR_MATERIAL + k as u64);
+        desc.materials.insert(name.clone(), sp(material(seq.spec, &mut md)));
+        object.material = Some(sp(name));
+        pose(seq, &geo, c0, &still, yaw0, &mut object);
+        desc.object.push(sp(object));
+        let p = Placed {
+            centre: [seq.t0, seq.t1].map(|t| PathKey { t, p: c0 }).to_vec(),
+            radius: geo.radius,
+        };
+        all.push(p.clone());
+        placed.push(p);
+    }
+    placed
 }
 
 /// Whether the object moves, and how.
@@ -118,22 +221,24 @@ fn draw_motion(seq: &Sequence, d: &mut RandomStream) -> Motion {
 fn find_place(
     seq: &Sequence,
     cam: &CameraPath,
-    shape: usize,
+    size_m: Interval,
+    shape: &dyn Fn(f64, &mut RandomStream) -> ShapeGeometry,
     motion: &Motion,
     placed: &[Placed],
     d: &mut RandomStream,
 ) -> Option<(ShapeGeometry, DVec3)> {
     let (pos0, dist) = (cam.pos0, cam.dist);
     for _ in 0..PLACEMENT_TRIES {
-        let s = seq.spec.objects.size_m.draw(d);
-        let geo = shape_geometry(seq.spec, shape, s, d);
+        let s = size_m.draw(d);
+        let geo = shape(s, d);
         let (u, w) = (d.between(-0.9, 0.9), d.between(-0.9, 0.9));
         let dir = cam.fwd + cam.right * (u * cam.tan_x) + cam.down * (w * cam.tan_y);
         if dir.y.abs() < 1e-9 {
             continue;
         }
         let t = (geo.centre_height - pos0.y) / dir.y;
-        if t < 0.3 * dist || t > 1.5 * dist {
+        let depth = seq.spec.objects.depth_factor;
+        if t < depth.lo * dist || t > depth.hi * dist {
             continue;
         }
         let c0 = pos0 + dir * t;

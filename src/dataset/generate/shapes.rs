@@ -41,10 +41,14 @@ fn centred(object: ObjectDesc, radius: f64, half_height: f64) -> ShapeGeometry {
     }
 }
 
-/// Draws the dimensions of shape `shape` (an index into types, then meshes) whose largest
-/// dimension is `s`, metres.
+/// Draws the dimensions of shape `shape` (an index into types, then meshes, then assemblies)
+/// whose largest dimension is `s`, metres.
 pub fn shape_geometry(spec: &DatasetSpec, shape: usize, s: f64, d: &mut RandomStream) -> ShapeGeometry {
     let os = &spec.objects;
+    let first_assembly = os.types.len() + os.meshes.len();
+    if shape >= first_assembly {
+        return super::assemblies::geometry(os.assemblies[shape - first_assembly], s, d);
+    }
     if shape >= os.types.len() {
         let mesh = &os.meshes[shape - os.types.len()];
         let (lo, hi) = (DVec3::from_array(mesh.min), DVec3::from_array(mesh.max));
@@ -61,9 +65,14 @@ pub fn shape_geometry(spec: &DatasetSpec, shape: usize, s: f64, d: &mut RandomSt
             scale: Some(scale),
         };
     }
-    let (kind, radius, height, size) = (Primitive::name(os.types[shape]), 0.5 * s, s, s);
+    primitive_geometry(os.types[shape], s, d)
+}
+
+/// Draws the dimensions of a primitive of type `p` whose largest dimension is `s`, metres.
+pub fn primitive_geometry(p: Primitive, s: f64, d: &mut RandomStream) -> ShapeGeometry {
+    let (kind, radius, height, size) = (Primitive::name(p), 0.5 * s, s, s);
     let mut object = of_type(kind);
-    match os.types[shape] {
+    match p {
         Primitive::Box => {
             let mut e = [size, size * d.between(0.4, 1.0), size * d.between(0.4, 1.0)];
             // Any of the three edges may be the longest (tall, wide or deep boxes).

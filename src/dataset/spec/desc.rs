@@ -21,6 +21,10 @@ pub struct DatasetDesc {
     pub lighting: Option<Sp<LightingTable>>,
     /// `[sensor]`.
     pub sensor: Option<Sp<SensorTable>>,
+    /// `[distractors]`.
+    pub distractors: Option<Sp<DistractorsTable>>,
+    /// `[background]`.
+    pub background: Option<Sp<BackgroundTable>>,
 }
 
 /// `[dataset]`: size and sampling of the dataset.
@@ -67,6 +71,12 @@ pub struct CameraTable {
     pub dolly_speed_m_s: Option<Sp<Vec<f64>>>,
     /// Speed along a random path, metres per second (default [0.2, 1]).
     pub random_speed_m_s: Option<Sp<Vec<f64>>>,
+    /// Probability that a sequence's camera is a thin lens with depth of field (default 0).
+    pub defocus_probability: Option<Sp<f64>>,
+    /// Thin lens f-number range (default [1.4, 8]).
+    pub f_number: Option<Sp<Vec<f64>>>,
+    /// What the thin lens focuses on: `"object"`, `"centre"` or a list (default `"object"`).
+    pub focus: Option<Sp<toml::Value>>,
 }
 
 /// `[objects]`: how many objects, of which shapes, sizes, classes and motions.
@@ -91,6 +101,35 @@ pub struct ObjectsTable {
     pub angular_speed_deg_s: Option<Sp<Vec<f64>>>,
     /// Mesh objects keep their files' materials (default false).
     pub keep_mesh_materials: Option<Sp<bool>>,
+    /// Built-in assemblies of primitives (`"figure"`, `"vehicle"`; default none).
+    pub assemblies: Option<Sp<Vec<Sp<String>>>>,
+    /// Distance of an object's centre along its placement ray, as a multiple of the camera
+    /// distance (default [0.3, 1.5]).
+    pub depth_factor: Option<Sp<Vec<f64>>>,
+}
+
+/// `[distractors]`: clutter primitives of class `distractor`, besides `[objects]`.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DistractorsTable {
+    /// Distractors per sequence `[lo, hi]` (default [0, 0]).
+    pub count: Option<Sp<Vec<i64>>>,
+    /// Primitive types (default all five).
+    pub types: Option<Sp<Vec<Sp<String>>>>,
+    /// Largest dimension, metres (default [0.1, 0.6]).
+    pub size_m: Option<Sp<Vec<f64>>>,
+}
+
+/// `[background]`: upright textured backdrops behind the objects.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BackgroundTable {
+    /// Backdrops per sequence `[lo, hi]` (default [0, 0]).
+    pub backdrops: Option<Sp<Vec<i64>>>,
+    /// Backdrop width, metres (default [2, 6]).
+    pub backdrop_width_m: Option<Sp<Vec<f64>>>,
+    /// Backdrop height, metres (default [1, 3]).
+    pub backdrop_height_m: Option<Sp<Vec<f64>>>,
 }
 
 /// `[materials]`: material types, roughness and textures.

@@ -43,6 +43,8 @@ pub fn parse(text: &str, file: &Path, dir: &Path) -> Result<DatasetSpec> {
     let objects = objects(&v, desc.objects.as_ref().map(|t| t.get_ref()))?;
     let materials = materials(&v, desc.materials.as_ref().map(|t| t.get_ref()))?;
     let lighting = lighting(&v, desc.lighting.as_ref().map(|t| t.get_ref()))?;
+    let distractors = distractors(&v, desc.distractors.as_ref().map(|t| t.get_ref()))?;
+    let background = background(&v, desc.background.as_ref().map(|t| t.get_ref()))?;
     let sensor_preset = match desc.sensor.as_ref().and_then(|s| s.get_ref().preset.as_ref()) {
         Some(p) => ctx
             .choice(p, "preset", crate::sensor::presets::PRESET_NAMES)?
@@ -65,6 +67,8 @@ pub fn parse(text: &str, file: &Path, dir: &Path) -> Result<DatasetSpec> {
         materials,
         lighting,
         sensor_preset,
+        distractors,
+        background,
     })
 }
 
@@ -114,6 +118,19 @@ fn camera(v: &V, t: Option<&CameraTable>, width: u32, height: u32) -> Result<Cam
         orbit_speed_deg_s: v.range(&t.orbit_speed_deg_s, "orbit_speed_deg_s", 0.0, 3600.0, (5.0, 20.0))?,
         dolly_speed_m_s: v.range(&t.dolly_speed_m_s, "dolly_speed_m_s", 0.0, 1000.0, (0.2, 1.0))?,
         random_speed_m_s: v.range(&t.random_speed_m_s, "random_speed_m_s", 0.0, 1000.0, (0.2, 1.0))?,
+        defocus_probability: v.num(
+            &t.defocus_probability,
+            "defocus_probability",
+            0.0,
+            1.0,
+            0.0,
+            "a probability",
+        )?,
+        f_number: v.range(&t.f_number, "f_number", 0.5, 256.0, (1.4, 8.0))?,
+        focus: match &t.focus {
+            None => vec![Focus::Object],
+            Some(val) => v.names(val, "focus", Focus::NAMES, Focus::from_name)?,
+        },
     })
 }
 
@@ -122,38 +139,30 @@ fn objects(v: &V, t: Option<&ObjectsTable>) -> Result<ObjectsSpec> {
     let t = t.unwrap_or(&default);
     let ctx = v.ctx;
     let count = v.count(&t.count, "count", 0, 1000, (3, 6))?;
-    let types = match &t.types {
-        None => vec![
-            Primitive::Box,
-            Primitive::Sphere,
-            Primitive::Cylinder,
-            Primitive::Quad,
-            Primitive::Disk,
-        ],
-        Some(list) => list
-            .get_ref()
-            .iter()
-            .map(|s| {
-                Primitive::from_name(s.get_ref()).ok_or_else(|| {
-                    ctx.err(
-                        s.span(),
-                        format!(
-                            "key `types`: expected one of {}, got \"{}\" (mesh files go in `meshes`)",
-                            quoted(Primitive::NAMES),
-                            s.get_ref()
-                        ),
-                    )
-                })
-            })
-            .collect::<Result<Vec<_>>>()?,
-    };
+    let types = primitives(ctx, t.types.as_ref())?;
     let mut meshes = Vec::new();
     for p in t.meshes.as_ref().map(|m| m.get_ref().as_slice()).unwrap_or(&[]) {
         meshes.push(mesh(ctx, p)?);
     }
-    if types.is_empty() && meshes.is_empty() && count.hi > 0 {
+    let mut assemblies = Vec::new();
+    for a in t.assemblies.as_ref().map(|m| m.get_ref().as_slice()).unwrap_or(&[]) {
+        assemblies.push(Assembly::from_name(a.get_ref()).ok_or_else(|| {
+            ctx.err(
+                a.span(),
+                format!(
+                    "key `assemblies`: expected one of {}, got \"{}\"",
+                    quoted(Assembly::NAMES),
+                    a.get_ref()
+                ),
+            )
+        })?);
+    }
+    if types.is_empty() && meshes.is_empty() && assemblies.is_empty() && count.hi > 0 {
         let span = t.types.as_ref().map_or(0..0, |s| s.span());
-        return Err(ctx.err(span, "key `types`: expected at least one type (or a file in `meshes`)"));
+        return Err(ctx.err(
+            span,
+            "key `types`: expected at least one type (or a file in `meshes`, or `assemblies`)",
+        ));
     }
     let classes = classes(ctx, t.classes.as_ref())?;
     Ok(ObjectsSpec {
@@ -173,6 +182,63 @@ fn objects(v: &V, t: Option<&ObjectsTable>) -> Result<ObjectsSpec> {
         speed_m_s: v.range(&t.speed_m_s, "speed_m_s", 0.0, 1000.0, (0.1, 1.0))?,
         angular_speed_deg_s: v.range(&t.angular_speed_deg_s, "angular_speed_deg_s", 0.0, 36000.0, (0.0, 90.0))?,
         keep_mesh_materials: t.keep_mesh_materials.as_ref().is_some_and(|b| *b.get_ref()),
+        assemblies,
+        depth_factor: v.range(&t.depth_factor, "depth_factor", 0.01, 100.0, (0.3, 1.5))?,
+    })
+}
+
+/// `types = [...]`: primitive names (default all five).
+fn primitives(ctx: &Ctx, types: Option<&Sp<Vec<Sp<String>>>>) -> Result<Vec<Primitive>> {
+    match types {
+        None => Ok(vec![
+            Primitive::Box,
+            Primitive::Sphere,
+            Primitive::Cylinder,
+            Primitive::Quad,
+            Primitive::Disk,
+        ]),
+        Some(list) => list
+            .get_ref()
+            .iter()
+            .map(|s| {
+                Primitive::from_name(s.get_ref()).ok_or_else(|| {
+                    ctx.err(
+                        s.span(),
+                        format!(
+                            "key `types`: expected one of {}, got \"{}\" (mesh files go in `meshes`)",
+                            quoted(Primitive::NAMES),
+                            s.get_ref()
+                        ),
+                    )
+                })
+            })
+            .collect(),
+    }
+}
+
+fn distractors(v: &V, t: Option<&DistractorsTable>) -> Result<DistractorsSpec> {
+    let default = DistractorsTable::default();
+    let t = t.unwrap_or(&default);
+    let count = v.count(&t.count, "count", 0, 1000, (0, 0))?;
+    let types = primitives(v.ctx, t.types.as_ref())?;
+    if types.is_empty() && count.hi > 0 {
+        let span = t.types.as_ref().map_or(0..0, |s| s.span());
+        return Err(v.ctx.err(span, "key `types`: expected at least one primitive type"));
+    }
+    Ok(DistractorsSpec {
+        count,
+        types,
+        size_m: v.range(&t.size_m, "size_m", 0.001, 1000.0, (0.1, 0.6))?,
+    })
+}
+
+fn background(v: &V, t: Option<&BackgroundTable>) -> Result<BackgroundSpec> {
+    let default = BackgroundTable::default();
+    let t = t.unwrap_or(&default);
+    Ok(BackgroundSpec {
+        backdrops: v.count(&t.backdrops, "backdrops", 0, 64, (0, 0))?,
+        backdrop_width_m: v.range(&t.backdrop_width_m, "backdrop_width_m", 0.01, 1e4, (2.0, 6.0))?,
+        backdrop_height_m: v.range(&t.backdrop_height_m, "backdrop_height_m", 0.01, 1e4, (1.0, 3.0))?,
     })
 }
 

@@ -112,6 +112,54 @@ impl Primitive {
     }
 }
 
+/// A built-in assembly of primitives an object can be (one instance, several parts; see
+/// `dataset::generate::assemblies`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Assembly {
+    /// An articulated figure: torso, head, upper and lower arms and legs in a drawn pose.
+    Figure,
+    /// A vehicle: body, cabin and four wheels.
+    Vehicle,
+}
+
+impl Assembly {
+    /// Names in dataset files (and the class with `classes = "type"`).
+    pub const NAMES: &'static [&'static str] = &["figure", "vehicle"];
+
+    /// The name in dataset files.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// The value named `s` in dataset files.
+    pub fn from_name(s: &str) -> Option<Self> {
+        [Self::Figure, Self::Vehicle].into_iter().find(|a| a.name() == s)
+    }
+}
+
+/// What a thin-lens camera focuses on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Focus {
+    /// The centre of one of the `[objects]`, drawn uniformly (the scene centre when none).
+    Object,
+    /// The scene centre the camera looks at.
+    Centre,
+}
+
+impl Focus {
+    /// Names in dataset files.
+    pub const NAMES: &'static [&'static str] = &["object", "centre"];
+
+    /// The value named `s` in dataset files.
+    pub fn from_name(s: &str) -> Option<Self> {
+        Some(match s {
+            "object" => Self::Object,
+            "centre" => Self::Centre,
+            _ => return None,
+        })
+    }
+}
+
 /// A mesh file objects can be made of, with its bounds (file units = metres, before scaling).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MeshSpec {
@@ -201,6 +249,12 @@ pub struct CameraSpec {
     pub dolly_speed_m_s: Interval,
     /// Speed along a random path, metres per second.
     pub random_speed_m_s: Interval,
+    /// Probability that a sequence's camera is a thin lens (depth of field).
+    pub defocus_probability: f64,
+    /// Thin lens f-number N = f / aperture diameter, drawn uniformly.
+    pub f_number: Interval,
+    /// What a thin lens focuses on, one drawn per sequence.
+    pub focus: Vec<Focus>,
 }
 
 /// `[objects]`.
@@ -224,6 +278,33 @@ pub struct ObjectsSpec {
     pub angular_speed_deg_s: Interval,
     /// Mesh objects keep their files' own materials instead of a drawn one.
     pub keep_mesh_materials: bool,
+    /// Built-in assemblies allowed (drawn like one more type each, after the meshes).
+    pub assemblies: Vec<Assembly>,
+    /// Distance of a placed centre along its ray from the camera, in camera distances (this
+    /// applies to `[distractors]` too).
+    pub depth_factor: Interval,
+}
+
+/// `[distractors]`: clutter of class `distractor` (background for detection).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DistractorsSpec {
+    /// Number per sequence.
+    pub count: Count,
+    /// Primitive types, drawn uniformly.
+    pub types: Vec<Primitive>,
+    /// Largest dimension, metres.
+    pub size_m: Interval,
+}
+
+/// `[background]`: upright textured quads (class `ground`) behind every object.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BackgroundSpec {
+    /// Number per sequence.
+    pub backdrops: Count,
+    /// Width, metres.
+    pub backdrop_width_m: Interval,
+    /// Height, metres.
+    pub backdrop_height_m: Interval,
 }
 
 /// `[materials]`.
@@ -295,6 +376,10 @@ pub struct DatasetSpec {
     pub lighting: LightingSpec,
     /// `[sensor] preset`.
     pub sensor_preset: String,
+    /// `[distractors]`.
+    pub distractors: DistractorsSpec,
+    /// `[background]`.
+    pub background: BackgroundSpec,
 }
 
 impl DatasetSpec {

@@ -1,6 +1,7 @@
 //! `[[object]]`: the keys each shape type takes, its material, motion and emission, the
-//! primitive meshes (quad, plane, box, sphere, disk, cylinder) or an imported file, and the
-//! instance its world-space triangles become.
+//! primitive meshes (quad, plane, box, sphere, disk, cylinder), an imported file or a group of
+//! primitives (`type = "group"`, `[[object.parts]]`), and the instance its world-space
+//! triangles become.
 
 use super::Builder;
 use crate::error::Result;
@@ -14,7 +15,12 @@ use crate::scene::validate::Ctx;
 use std::ops::Range;
 
 /// The `type`s an object can have.
-const OBJECT_TYPES: [&str; 8] = ["quad", "plane", "box", "sphere", "disk", "cylinder", "obj", "gltf"];
+const OBJECT_TYPES: [&str; 9] = [
+    "quad", "plane", "box", "sphere", "disk", "cylinder", "obj", "gltf", "group",
+];
+
+/// The `type`s a part of a group can have.
+const PART_TYPES: [&str; 5] = ["quad", "box", "sphere", "disk", "cylinder"];
 
 /// Tessellation defaults: segments around, rings pole to pole.
 const DEFAULT_SEGMENTS: u32 = 96;
@@ -64,7 +70,7 @@ impl Builder<'_> {
         let d = obj.d;
         match &d.material {
             Some(m) => Ok(Some(self.material_ref(m)?)),
-            None if matches!(obj.kind, "obj" | "gltf") => Ok(None),
+            None if matches!(obj.kind, "obj" | "gltf" | "group") => Ok(None),
             None => Err(self.ctx.err(
                 d.kind.span(),
                 format!(
@@ -103,6 +109,9 @@ impl Builder<'_> {
     /// The object's local meshes: one primitive, or the shapes of a mesh file.
     fn object_parts(&mut self, obj: &ObjectRef, material: Option<u32>) -> Result<Parts> {
         let ctx = self.ctx;
+        if let Some(p) = obj.d.parts.as_ref().filter(|_| obj.kind != "group") {
+            return Err(ctx.err(p.span(), format!("{}: key `parts` needs type = \"group\"", obj.label)));
+        }
         if matches!(obj.kind, "obj" | "gltf") {
             let Some(p) = &obj.d.path else {
                 return Err(ctx.err(
@@ -116,7 +125,68 @@ impl Builder<'_> {
             let path = ctx.existing_path(p, "path")?;
             return self.file_parts(obj.kind, &path, p, material);
         }
+        if obj.kind == "group" {
+            return self.group_parts(obj, material);
+        }
         Ok(vec![(primitive(ctx, obj)?, material.unwrap_or(0))])
+    }
+
+    /// The parts of a group, each a primitive posed in the group's frame by its own
+    /// `translate`, `rotate_deg` and `scale`, with its own `material` or the group's.
+    fn group_parts(&mut self, obj: &ObjectRef, material: Option<u32>) -> Result<Parts> {
+        let ctx = self.ctx;
+        let Some(list) = obj.d.parts.as_ref().filter(|p| !p.get_ref().is_empty()) else {
+            let span = obj.d.parts.as_ref().map_or(obj.d.kind.span(), |p| p.span());
+            return Err(ctx.err(
+                span,
+                format!(
+                    "{}: type \"group\" needs key `parts` (at least one [[object.parts]] table)",
+                    obj.label
+                ),
+            ));
+        };
+        let mut parts = Vec::with_capacity(list.get_ref().len());
+        for (j, p) in list.get_ref().iter().enumerate() {
+            let d = p.get_ref();
+            let part = ObjectRef {
+                d,
+                kind: ctx.choice(&d.kind, "type", &PART_TYPES)?,
+                label: format!("{} part {}", obj.label, j + 1),
+            };
+            only_object_keys(ctx, &part)?;
+            let not_on_parts: [(&str, Option<Range<usize>>); 8] = [
+                ("name", d.name.as_ref().map(|v| v.span())),
+                ("class", d.class.as_ref().map(|v| v.span())),
+                ("keyframes", d.keyframes.as_ref().map(|v| v.span())),
+                ("keypoints", d.keypoints.as_ref().map(|v| v.span())),
+                ("emission_nits", d.emission_nits.as_ref().map(|v| v.span())),
+                ("emission_color", d.emission_color.as_ref().map(|v| v.span())),
+                ("flip_normals", d.flip_normals.as_ref().map(|v| v.span())),
+                ("parts", d.parts.as_ref().map(|v| v.span())),
+            ];
+            if let Some((key, Some(span))) = not_on_parts.into_iter().find(|(_, s)| s.is_some()) {
+                return Err(ctx.err(
+                    span,
+                    format!(
+                        "{}: key `{key}` does not apply to a part (parts take type, the shape keys, translate, rotate_deg, scale and material)",
+                        part.label
+                    ),
+                ));
+            }
+            let mat = match (&d.material, material) {
+                (Some(m), _) => self.material_ref(m)?,
+                (None, Some(m)) => m,
+                (None, None) => {
+                    return Err(ctx.err(
+                        d.kind.span(),
+                        format!("{}: missing key `material` (on the part or on the group)", part.label),
+                    ));
+                }
+            };
+            let pose = self.transform(&d.translate, &d.rotate_deg, &d.scale)?;
+            parts.push((primitive(ctx, &part)?.transformed(&pose), mat));
+        }
+        Ok(parts)
     }
 
     /// Places the parts in the world (flipped when asked, degenerate triangles dropped),
@@ -197,6 +267,7 @@ fn only_object_keys(ctx: &Ctx, obj: &ObjectRef) -> Result<()> {
         "sphere" => &["radius", "segments", "rings"],
         "disk" => &["radius", "segments"],
         "cylinder" => &["radius", "height", "capped", "segments"],
+        "group" => &[],
         _ => &["path"],
     };
     let present: [(&str, Option<Range<usize>>); 7] = [
