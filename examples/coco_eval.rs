@@ -9,9 +9,10 @@
 //! ap}}`, the stats named as in `CocoSummary` (`ap`, `ap50`, ..., `ar_large`), -1 where
 //! pycocotools gives -1. `scripts/coco_eval_check.py` runs it beside pycocotools.
 
-use camsim::eval::coco_results::read_coco_results;
+use camsim::eval::coco_results::{coco_params, read_coco_results, truth_objects};
 use camsim::frame::coco::read_coco;
-use camsim::metrics::detection::{CocoParams, GtObject, evaluate, voc_ap};
+use camsim::metrics::detection::evaluate;
+use camsim::metrics::detection_voc::voc_ap;
 use serde_json::{Map, Value, json};
 use std::path::Path;
 
@@ -29,9 +30,9 @@ fn main() {
 
 fn run(gt_path: &Path, results_path: &Path) -> camsim::Result<()> {
     let file = read_coco(gt_path)?;
-    let gts = GtObject::from_coco(&file);
+    let gts = truth_objects(&file);
     let dets = read_coco_results(results_path)?;
-    let params = CocoParams::for_coco(&file);
+    let params = coco_params(&file);
     let e = evaluate(&gts, &dets, &params);
     let mut per_category = Map::new();
     let mut voc = Map::new();

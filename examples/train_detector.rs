@@ -11,10 +11,11 @@
 //! `CAMSIM_WINDOW_CELLS=N` sets the windows' area in cells and `CAMSIM_MINING_ROUNDS=N` the
 //! hard-negative rounds (defaults: `TrainOptions`'s).
 
+use camsim::eval::coco_results::{coco_params, truth_objects};
 use camsim::eval::dataset::EvalDataset;
 use camsim::eval::detection::dataset_truth;
-use camsim::metrics::detection::{CocoParams, DetectionResult, GtObject, evaluate};
-use camsim::vision::detect::crops::read_labelled_images;
+use camsim::eval::labelled_images::read_labelled_images;
+use camsim::metrics::detection::{DetectionResult, evaluate};
 use camsim::vision::detect::detector::{DetectOptions, detect};
 use camsim::vision::detect::train::{TrainOptions, train_detector};
 use std::collections::HashMap;
@@ -69,7 +70,7 @@ fn run(train: &Path, test: &Path) -> camsim::Result<()> {
             }
         }
     }
-    let s = evaluate(&GtObject::from_coco(&truth), &dets, &CocoParams::for_coco(&truth)).summary();
+    let s = evaluate(&truth_objects(&truth), &dets, &coco_params(&truth)).summary();
     println!(
         "test: {} images in {:.2} s; AP {:.3}, AP50 {:.3}, AR100 {:.3}",
         truth.images.len(),

@@ -15,11 +15,12 @@ use rayon::prelude::*;
 use super::progress::{ITEMS_TEMPLATE, TerminalBar};
 use camsim::error::{Error, Result};
 use camsim::eval::dataset::{EvalDataset, EvalFrame};
+use camsim::eval::labelled_images::read_labelled_image;
 use camsim::frame::bundle::FrameFolder;
 use camsim::progress::Progress;
 use camsim::vision::detect::crops::{
     BACKGROUND_CLASSES, Crop, CropOptions, CropRecord, LabelledImage, Split, box_iou, negative_stream, object_window,
-    positive_crops, random_negative_crops, read_labelled_image, split_of3, write_crops_csv,
+    positive_crops, random_negative_crops, split_of3, write_crops_csv,
 };
 use camsim::vision::detect::detector::{DetectOptions, detect};
 use camsim::vision::detect::model_io::load_model;

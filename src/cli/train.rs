@@ -11,7 +11,7 @@ use clap::{Args, ValueEnum};
 
 use super::progress::{ITEMS_TEMPLATE, TerminalBar};
 use camsim::error::{Error, Result};
-use camsim::vision::detect::crops::read_labelled_images;
+use camsim::eval::labelled_images::read_labelled_images;
 use camsim::vision::detect::detector::{DetectOptions, detect, match_detections};
 use camsim::vision::detect::model_io::save_model;
 use camsim::vision::detect::train::{TrainOptions, train_detector};

@@ -6,7 +6,7 @@
 
 use crate::error::{Error, Result};
 use crate::image::io::write_atomic;
-use crate::metrics::detection::DetectionResult;
+use crate::metrics::detection::{CocoParams, DetectionResult, GtObject};
 use serde_json::Value;
 use std::path::Path;
 
@@ -111,6 +111,34 @@ pub fn write_coco_results(path: &Path, dets: &[DetectionResult]) -> Result<()> {
         message: format!("cannot encode COCO results: {e}"),
     })?;
     write_atomic(path, &bytes)
+}
+
+/// The truth objects of a COCO annotation file, in file order, as pycocotools reads them:
+/// `ignore` is `false` (pycocotools overwrites a file's `ignore` with `iscrowd`), the crowd
+/// flag is `iscrowd != 0`.
+pub fn truth_objects(file: &crate::frame::coco::CocoFile) -> Vec<GtObject> {
+    file.annotations
+        .iter()
+        .map(|a| GtObject {
+            image_id: a.image_id,
+            category_id: a.category_id,
+            bbox: a.bbox,
+            area: a.area,
+            iscrowd: a.iscrowd != 0,
+            ignore: false,
+        })
+        .collect()
+}
+
+/// COCO's default bbox parameters over `file`'s images and categories, as
+/// `COCOeval(gt, dt, "bbox")` sets `params.imgIds` and `params.catIds` (images without
+/// annotations included).
+pub fn coco_params(file: &crate::frame::coco::CocoFile) -> CocoParams {
+    CocoParams {
+        image_ids: file.images.iter().map(|i| i.id).collect(),
+        category_ids: file.categories.iter().map(|c| c.id).collect(),
+        ..CocoParams::default()
+    }
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ use std::path::Path;
 
 use serde_json::json;
 
-use super::coco_results::{read_coco_results, write_coco_results};
+use super::coco_results::{coco_params, read_coco_results, truth_objects, write_coco_results};
 use super::dataset::{EvalDataset, EvalFrame, FrameData};
 use super::detection_physics::{CameraFacts, ObjectPhysics, object_physics};
 use super::detection_plots::{BREAKDOWNS, write_breakdown_plot, write_pr_plot};
@@ -33,8 +33,9 @@ use crate::error::{Error, Result};
 use crate::frame::coco::{CocoFile, write_coco};
 use crate::frame::coco_merge::{MergeFrame, merge_annotations};
 use crate::frame::names::{CAMERA_JSON, IRRADIANCE_EXR};
-use crate::metrics::detection::{CocoParams, DetectionResult, GtObject, evaluate, voc_ap};
+use crate::metrics::detection::{DetectionResult, GtObject, evaluate};
 use crate::metrics::detection_breakdown::{ap_by_bins, error_analysis};
+use crate::metrics::detection_voc::voc_ap;
 use crate::report::overlay::{FALSE_ALARM, HIT, MISS, Overlay};
 use crate::vision::detect::detector::DetectOptions;
 use crate::vision::detect::loaded::LoadedDetector;
@@ -276,11 +277,7 @@ impl Task for Detection {
             None => state.frames_without_physics += 1,
         }
         if let Some(detector) = &state.detector {
-            let image = crate::vision::rgb::RgbImage32::from_rgb8(&crate::frame::bundle::Rgb8Image {
-                width: data.width as u32,
-                height: data.height as u32,
-                rgb: data.rgb.clone(),
-            });
+            let image = crate::vision::rgb::RgbImage32::from_rgb8_raw(data.width, data.height, &data.rgb);
             for d in detector.detect(&image, &DetectOptions::default()) {
                 if let Some(&category_id) = state.category_ids.get(&d.category) {
                     state.detections.push(DetectionResult {
@@ -310,8 +307,8 @@ impl Task for Detection {
         if !state.from_file {
             cx.write_file(DETECTIONS_JSON, |p| write_coco_results(p, dets))?;
         }
-        let gts = GtObject::from_coco(truth);
-        let params = CocoParams::for_coco(truth);
+        let gts = truth_objects(truth);
+        let params = coco_params(truth);
         let eval = evaluate(&gts, dets, &params);
         let overall = eval.summary();
         let mut per_category = serde_json::Map::new();

@@ -12,6 +12,7 @@ pub mod detection_plots;
 pub mod edges;
 pub mod flow;
 pub mod homography;
+pub mod labelled_images;
 pub mod lines;
 pub mod matches;
 pub mod points;

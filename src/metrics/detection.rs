@@ -30,15 +30,13 @@
 //! One pycocotools quirk is not reproduced: it stores a match as the truth's annotation id, so
 //! a truth with id 0 can never count as matched. camsim's ids start at 1, as COCO's do.
 //!
-//! [`voc_ap`] (in `detection_voc.rs`) is PASCAL VOC's all-point AP.
+//! `detection_voc::voc_ap` is PASCAL VOC's all-point AP.
 
-use crate::frame::coco::CocoFile;
 use serde::{Deserialize, Serialize};
 use std::cmp::Ordering;
 use std::collections::{BTreeSet, HashMap};
 
 pub use super::detection_summary::CocoSummary;
-pub use super::detection_voc::voc_ap;
 
 /// One ground-truth object as COCO's evaluation sees it.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -55,27 +53,11 @@ pub struct GtObject {
     pub iscrowd: bool,
     /// Ignored without being a crowd (COCO's `ignore`; [`crate::metrics::detection_breakdown`]
     /// sets it to score a subset of the truth). pycocotools overwrites the `ignore` key of a
-    /// file with `iscrowd`, so [`GtObject::from_coco`] sets it to `false`.
+    /// file with `iscrowd`, so `eval::coco_results::truth_objects` sets it to `false`.
     pub ignore: bool,
 }
 
 impl GtObject {
-    /// The truth objects of a COCO annotation file, in file order (as pycocotools reads them:
-    /// `ignore` is `false`, the crowd flag is `iscrowd != 0`).
-    pub fn from_coco(file: &CocoFile) -> Vec<GtObject> {
-        file.annotations
-            .iter()
-            .map(|a| GtObject {
-                image_id: a.image_id,
-                category_id: a.category_id,
-                bbox: a.bbox,
-                area: a.area,
-                iscrowd: a.iscrowd != 0,
-                ignore: false,
-            })
-            .collect()
-    }
-
     /// Ignored in every area range: a crowd or flagged `ignore`.
     pub fn ignored(&self) -> bool {
         self.iscrowd || self.ignore
@@ -129,18 +111,6 @@ impl Default for CocoParams {
             ],
             category_ids: Vec::new(),
             image_ids: Vec::new(),
-        }
-    }
-}
-
-impl CocoParams {
-    /// The default parameters over `file`'s images and categories, as `COCOeval(gt, dt, "bbox")`
-    /// sets `params.imgIds` and `params.catIds` (images without annotations included).
-    pub fn for_coco(file: &CocoFile) -> Self {
-        Self {
-            image_ids: file.images.iter().map(|i| i.id).collect(),
-            category_ids: file.categories.iter().map(|c| c.id).collect(),
-            ..Self::default()
         }
     }
 }

@@ -1,4 +1,5 @@
 use super::*;
+use crate::metrics::detection_voc::voc_ap;
 
 // Precision is tp / (tp + fp + 2^-52) as in pycocotools, so a "1.0" is 1 - 2e-16 and the
 // means of 101 * 10 such values carry a few ulps more: 1e-12 is far above that and far below

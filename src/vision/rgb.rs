@@ -53,11 +53,6 @@ impl RgbImage32 {
         Self { width, height, data }
     }
 
-    /// The 8-bit image of a frame, each value `v` as `v / 255` (no sRGB decoding).
-    pub fn from_rgb8(img: &crate::frame::bundle::Rgb8Image) -> Self {
-        Self::from_rgb8_raw(img.width as usize, img.height as usize, &img.rgb)
-    }
-
     /// Row-major 8-bit RGB (3 bytes per pixel), each value `v` as `v / 255`. Panics if the
     /// buffer is not `width * height * 3` bytes (a programming error).
     pub fn from_rgb8_raw(width: usize, height: usize, rgb: &[u8]) -> Self {

@@ -12,8 +12,6 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::eval::dataset::{EvalDataset, EvalFrame};
-use crate::frame::bundle::FrameFolder;
 use crate::random::{RandomStream, mix64};
 use crate::vision::rgb::RgbImage32;
 
@@ -178,39 +176,6 @@ pub fn box_iou(a: [f64; 4], b: [f64; 4]) -> f64 {
 pub fn coco_box_of_extent(extent: [f32; 4]) -> [f64; 4] {
     let [x0, y0, x1, y1] = extent.map(f64::from);
     [x0 + 0.5, y0 + 0.5, x1 - x0, y1 - y0]
-}
-
-/// Reads one frame: `image.png` and the non-background objects of `labels.json` that have a
-/// visible box (`truth.exr` is not read).
-pub fn read_labelled_image(frame: &EvalFrame) -> Result<LabelledImage> {
-    let folder = FrameFolder::new(&frame.dir);
-    let image = RgbImage32::from_rgb8(&folder.image()?);
-    let labels = folder.labels()?;
-    let objects = labels
-        .objects
-        .iter()
-        .filter(|o| !BACKGROUND_CLASSES.contains(&o.class.as_str()))
-        .filter_map(|o| {
-            Some(LabelledBox {
-                category: o.class.clone(),
-                bbox: coco_box_of_extent(o.bbox_visible?),
-                visible_fraction: o.visible_fraction,
-                truncated: o.truncated,
-            })
-        })
-        .collect();
-    Ok(LabelledImage {
-        key: frame.key.clone(),
-        image,
-        objects,
-    })
-}
-
-/// Reads every frame below `dataset` ([`EvalDataset::open`]), in key order. Holds every
-/// image in memory; [`read_labelled_image`] reads one at a time.
-pub fn read_labelled_images(dataset: &Path) -> Result<Vec<LabelledImage>> {
-    let ds = EvalDataset::open(dataset)?;
-    ds.frames.iter().map(read_labelled_image).collect()
 }
 
 /// The categories that occur in `images`, sorted.

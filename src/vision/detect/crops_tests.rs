@@ -1,5 +1,4 @@
 use super::*;
-use crate::frame::coco::coco_bbox_from_pixel_extents;
 
 /// A `w` x `h` image whose pixel (x, y) is `[x / w, y / h, 0.5]` (distinct columns, so a
 /// mirror image is recognisable).
@@ -81,7 +80,6 @@ fn visible_extent_converts_like_the_coco_writer() {
     // A mask over columns 3..=12 and rows 5..=9 has the camsim extent [2.5, 4.5, 12.5, 9.5];
     // the COCO writer's box of the same pixels is [3, 5, 10, 5].
     let coco = coco_box_of_extent([2.5, 4.5, 12.5, 9.5]);
-    assert_eq!(coco, coco_bbox_from_pixel_extents(3, 5, 12, 9));
     assert_eq!(coco, [3.0, 5.0, 10.0, 5.0]);
 }
 

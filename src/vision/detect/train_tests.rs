@@ -46,6 +46,8 @@ fn quick_options() -> TrainOptions {
     TrainOptions {
         c_grid: vec![0.01, 0.1, 1.0],
         mining_rounds: 1,
+        // The small test images (128 x 104) hold 28-56 px targets: a 48-cell window.
+        window_area_cells: 48,
         ..Default::default()
     }
 }
