@@ -145,6 +145,10 @@ mod tests {
                     category_id: c,
                     bbox: [1.0, 1.0, 2.0, 3.0],
                     area: 6.0,
+                    // Columns 1..=2, rows 1..=3 of the 8 x 6 image: the box above.
+                    segmentation: crate::frame::coco::RleJson::from_rle(&crate::truth::rle::Rle::from_fn(8, 6, |i| {
+                        (1..=2).contains(&(i % 8)) && (1..=3).contains(&(i / 8))
+                    })),
                     keypoints: vec![1.0, 1.0, 2.0],
                     num_keypoints: 1,
                     ..Default::default()
