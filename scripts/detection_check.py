@@ -13,10 +13,10 @@ Usage: detection_check.py --camsim PATH/TO/camsim [--spec scenes/detection.toml]
    `camsim train --model window-svm` trains camsim's HOG + linear SVM on them, and
    scikit-learn's LinearSVC on skimage's HOG of the same crops; camsim's test-window
    accuracy must reach sklearn's minus 2 standard errors.
-4. Detection. `camsim train --model hog-svm` (root filters with hard-negative mining) and,
-   with --dpm, `--model dpm` (the part-based model) on the training set; `camsim eval
-   detection` on the test set; the APs are printed (`DETECTION: ...`). The issue's bar,
-   AP50 >= 0.5, is not yet reached: a shortfall prints a `KNOWN GAP` line (see AP50_BAR).
+4. Detection. `camsim train --model hog-svm` (per category two aspect components of root
+   filters, hard-negative mining, box regression) and, with --dpm, `--model dpm` (the
+   part-based model) on the training set; `camsim eval detection` on the test set; the APs
+   are printed (`DETECTION: ...`) and the root-filter detector's AP50 must reach AP50_BAR.
 5. COCO scoring against pycocotools (scripts/coco_eval_check.py): on camsim's own
    detections and on a perturbed copy of the truth (jittered boxes, dropped objects,
    duplicates, false alarms, random scores), pycocotools' 12 numbers on ground_truth.json
@@ -39,12 +39,12 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-# The issue asks for AP50 >= 0.5 on a held-out set of the same distribution; camsim's
-# root-filter detector measures 0.22-0.28 on scenes/detection.toml (42 test images), short of
-# it: the 8-spp images' path-tracing noise and 25-100 px objects leave the linear HOG filters
-# many confident false alarms (Hoiem analysis: background and confusion dominate).
+# The issue's bar: AP50 >= 0.5 on a held-out test set of the training set's distribution.
+# The detector's AP50 grows with the training set (seeds 1501 / 1502, 60 test images:
+# 0.41 with 80 training images, 0.44 with 160, 0.51 with 240), hence the default --train.
 AP50_BAR = 0.5
-KNOWN_GAP = "the detector falls short of the issue's bar on this data; see docs/evaluation.md"
+# Training sequences the window-classifier comparison (step 3) uses.
+WINDOW_SEQUENCES = 80
 PY = sys.executable
 
 
@@ -106,8 +106,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--camsim", required=True)
     ap.add_argument("--spec", default=str(ROOT / "scenes" / "detection.toml"))
-    ap.add_argument("--train", type=int, default=80)
-    ap.add_argument("--test", type=int, default=40)
+    ap.add_argument("--train", type=int, default=240)
+    ap.add_argument("--test", type=int, default=60)
     ap.add_argument("--out")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--keep", action="store_true", help="keep the work folder")
@@ -134,9 +134,16 @@ def main() -> int:
     first = sorted(test.glob("*/frame_*/image.png"))[0]
     run([PY, ROOT / "scripts" / "hog_check.py", "--camsim", camsim, first])
 
-    # 3. Window classifier against scikit-learn.
+    # 3. Window classifier against scikit-learn, on the first WINDOW_SEQUENCES training
+    # sequences (a folder of links: enough crops for the comparison, and sklearn stays quick).
+    window_set = work / "train-windows"
+    window_set.mkdir(exist_ok=True)
+    for seq in sorted(train.glob("sequence_*"))[:WINDOW_SEQUENCES]:
+        link = window_set / seq.name
+        if not link.exists():
+            link.symlink_to(seq.resolve(), target_is_directory=True)
     crops = work / "crops"
-    run([camsim, "crops", "--dataset", train, "--out", crops, "--quiet"])
+    run([camsim, "crops", "--dataset", window_set, "--out", crops, "--quiet"])
     run([camsim, "train", "--model", "window-svm", "--crops", crops, "--out", work / "windows.json", "--quiet", *threads])
     r = subprocess.run([PY, ROOT / "scripts" / "window_check.py", "--crops", crops, "--camsim-report", work / "windows.json"])
     if r.returncode != 0:
@@ -158,8 +165,7 @@ def main() -> int:
     print("DETECTION: " + "; ".join(f"{m}: AP {f['ap']:.3f}, AP50 {f['ap50']:.3f}, AP75 {f['ap75']:.3f}, AR100 {f['ar100']:.3f}"
                                     for m, f in figures.items()) + f" (test set: {args.test} images)")
     if root_ap50 < AP50_BAR:
-        # The issue's bar, not yet reached (see KNOWN_GAP): reported, not failed.
-        print(f"KNOWN GAP: root-filter AP50 {root_ap50:.3f} < {AP50_BAR} on the held-out test set ({KNOWN_GAP})")
+        failures.append(f"root-filter AP50 {root_ap50:.3f} < {AP50_BAR} on the held-out test set")
 
     # 5. COCO scoring against pycocotools: random files, a perturbed truth, truth and empty.
     if args.coco_example:

@@ -6,7 +6,7 @@
 # camsim's filters against cv2's, and `camsim eval` of camsim's detectors against OpenCV's on
 # scenes/eval.toml) and the object-detection check (scripts/detection_check.py: HOG against
 # scikit-image, the window classifier against scikit-learn, COCO AP against pycocotools, on
-# generated train and test sets; ~5 min) in a Python venv that this script creates and fills
+# generated train (240) and test (60) sets; ~9 min) in a Python venv that this script creates and fills
 # from scripts/requirements.txt on first use.
 #
 # Environment: CAMSIM_SKIP_PYTHON=1 skips the Python checks (for a machine without Python).
@@ -18,12 +18,15 @@ if cargo tree --no-default-features -e normal --prefix none | grep -E '^(clap|in
     echo "error: the library without the cli feature depends on the above" >&2
     exit 1
 fi
-cargo build --profile ci --lib --no-default-features
+# Type-checked, not compiled: the test build below compiles the same code with the feature on.
+cargo check --profile ci --lib --no-default-features
 
 echo "== cargo test (profile ci)"
 cargo test --profile ci --all-targets --no-fail-fast
 # --all-targets also builds examples/ (checked to compile; run them with `cargo run
-# --release --example NAME`) and benches (only run by `cargo bench`).
+# --release --example NAME`) and benches (only run by `cargo bench`). The COCO example is
+# run by the detection check below; `cargo test` leaves no target/ci/examples/coco_eval.
+cargo build --profile ci --example coco_eval
 
 if [[ "${CAMSIM_SKIP_PYTHON:-0}" == "1" ]]; then
     echo "== Python checks skipped (CAMSIM_SKIP_PYTHON=1)"

@@ -55,6 +55,13 @@ pub struct TrainArgs {
     /// Window area in cells (the aspect comes from the data).
     #[arg(long, default_value_t = 80)]
     pub window_cells: usize,
+    /// Aspect components per category (root filters with their own windows; fewer when a
+    /// category has under 12 positives per component).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub components: u32,
+    /// No box regression (detections keep their windows' fixed-aspect boxes).
+    #[arg(long)]
+    pub no_box_regression: bool,
     /// A held-out dataset to report recall at IoU 0.5 and false alarms per image on.
     #[arg(long)]
     pub held_out: Option<PathBuf>,
@@ -107,6 +114,12 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             val_fraction: args.val_fraction,
             seed: args.seed,
             window_area_cells: args.window_cells,
+            components: args.components as usize,
+            regression: if args.no_box_regression {
+                None
+            } else {
+                Some(Default::default())
+            },
             crops: camsim::vision::detect::crops::CropOptions {
                 seed: args.seed,
                 ..Default::default()
@@ -153,14 +166,16 @@ fn held_out_figures(model: &DetectorModel, dir: &Path) -> Result<HeldOut> {
     let (mut objects, mut hit_all, mut fp_all, mut hit_50, mut fp_50) = (0, 0, 0, 0, 0);
     for img in &images {
         let dets = detect(model, &img.image, &DetectOptions::default());
-        for cat in &model.categories {
-            let mine: Vec<_> = dets.iter().filter(|d| d.category == cat.name).cloned().collect();
-            let (hit, n) = match_detections(&mine, &img.objects, &cat.name, 0.5);
+        let mut names: Vec<&str> = model.categories.iter().map(|c| c.name.as_str()).collect();
+        names.dedup(); // a category's components are adjacent
+        for name in names {
+            let mine: Vec<_> = dets.iter().filter(|d| d.category == name).cloned().collect();
+            let (hit, n) = match_detections(&mine, &img.objects, name, 0.5);
             objects += n;
             hit_all += hit.iter().filter(|&&h| h).count();
             fp_all += hit.iter().filter(|&&h| !h).count();
             let strong: Vec<_> = mine.into_iter().filter(|d| d.score >= 0.5).collect();
-            let (hit, _) = match_detections(&strong, &img.objects, &cat.name, 0.5);
+            let (hit, _) = match_detections(&strong, &img.objects, name, 0.5);
             hit_50 += hit.iter().filter(|&&h| h).count();
             fp_50 += hit.iter().filter(|&&h| !h).count();
         }
@@ -192,6 +207,7 @@ fn summary_json(
         .map(|c| {
             serde_json::json!({
                 "category": c.name,
+                "component": c.component,
                 "window_cells": [c.shape.w_cells, c.shape.h_cells],
                 "window_px": c.shape.window_px(model.hog.cell_px),
                 "filter_blocks": [c.root.w_blocks, c.root.h_blocks],
@@ -208,6 +224,8 @@ fn summary_json(
         "val_fraction": args.val_fraction,
         "seed": args.seed,
         "window_area_cells": args.window_cells,
+        "components": args.components,
+        "box_regression": !args.no_box_regression,
         "read_seconds": read_s,
         "train_seconds": train_s,
         "categories": cats,
@@ -217,15 +235,15 @@ fn summary_json(
 
 fn print_summary(model: &DetectorModel, out: &Path, json: &Path, train_s: f64, held_out: Option<&HeldOut>) {
     println!(
-        "{:<12} {:>9} {:>8} {:>6} {:>6} {:>6} {:>7} {:>8} {:>9}",
-        "category", "window", "px", "pos", "neg", "hard", "C", "val acc", "calib t/n"
+        "{:<20} {:>9} {:>8} {:>6} {:>6} {:>6} {:>7} {:>8} {:>9}",
+        "model", "window", "px", "pos", "neg", "hard", "C", "val acc", "calib t/n"
     );
     for c in &model.categories {
         let f = &c.facts;
         let px = c.shape.window_px(model.hog.cell_px);
         println!(
-            "{:<12} {:>9} {:>8} {:>6} {:>6} {:>6} {:>7} {:>8.4} {:>9}",
-            c.name,
+            "{:<20} {:>9} {:>8} {:>6} {:>6} {:>6} {:>7} {:>8.4} {:>9}",
+            c.key(),
             format!("{}x{}", c.shape.w_cells, c.shape.h_cells),
             format!("{}x{}", px[0], px[1]),
             f.positives,

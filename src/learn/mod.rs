@@ -1,8 +1,10 @@
 //! Learning on feature vectors (rows of `f32`), independent of images: the linear SVM of the
 //! window detectors ([`svm`], dual coordinate descent as liblinear does) and the calibration
-//! of its scores into probabilities ([`platt`]).
+//! of its scores into probabilities ([`platt`]), and ridge regression ([`ridge`], the
+//! detectors' box regression).
 
 pub mod platt;
+pub mod ridge;
 pub mod svm;
 
 pub use platt::PlattScaling;

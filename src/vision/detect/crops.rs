@@ -220,9 +220,19 @@ pub fn is_positive_object(object: &LabelledBox, opts: &CropOptions) -> bool {
 /// [`is_positive_object`], its window from [`object_window`], followed by its mirror image
 /// when `opts.flip`.
 pub fn positive_crops(img: &LabelledImage, category: &str, opts: &CropOptions) -> Vec<Crop> {
+    positive_crops_where(img, category, opts, |_| true)
+}
+
+/// [`positive_crops`] of the objects `keep` accepts (e.g. one aspect component's).
+pub fn positive_crops_where(
+    img: &LabelledImage,
+    category: &str,
+    opts: &CropOptions,
+    keep: impl Fn(&LabelledBox) -> bool,
+) -> Vec<Crop> {
     let mut out = Vec::new();
     for o in img.objects.iter().filter(|o| o.category == category) {
-        if !is_positive_object(o, opts) {
+        if !is_positive_object(o, opts) || !keep(o) {
             continue;
         }
         let wb = object_window(o.bbox, opts.window_px, opts.context_fraction);

@@ -8,10 +8,11 @@
 //! Models plug in through [`WindowScorer`]: the root-filter [`CategoryModel`] here, the
 //! part-based model of [`super`]'s part files later; both see the same pyramid.
 
+use super::crops::window_object;
 use super::crops::{LabelledBox, box_iou};
-use super::nms::{Detection, nms, sort_by_score};
+use super::nms::{Detection, nms, nms_indices, sort_by_score};
 use super::pyramid::HogPyramid;
-use super::window_model::{CategoryModel, DetectorModel};
+use super::window_model::{CategoryModel, DetectorModel, clip_box};
 use crate::vision::rgb::RgbImage32;
 
 /// How [`detect`] turns scores into detections.
@@ -69,6 +70,29 @@ impl WindowScorer for CategoryModel {
         // Best raw scores first; stable, so equal scores keep pyramid order.
         candidates.sort_by(|a, b| b.raw_score.total_cmp(&a.raw_score));
         candidates.truncate(opts.max_candidates);
+        if let Some(reg) = &self.regressor {
+            // Box regression after NMS on the windows' own boxes (the refined boxes meet
+            // NMS again in `detect_with`): only the survivors pay for the regression.
+            let boxes: Vec<[f64; 4]> = candidates.iter().map(|c| c.object_box).collect();
+            let scores: Vec<f64> = candidates.iter().map(|c| c.raw_score).collect();
+            let kept = nms_indices(&boxes, &scores, opts.nms_iou);
+            let window_px = self.shape.window_px(pyr.cell_px);
+            let mut row = Vec::new();
+            candidates = kept
+                .into_iter()
+                .map(|i| {
+                    let mut c = candidates[i];
+                    row.clear();
+                    pyr.levels[c.level]
+                        .map
+                        .window(c.bx, c.by, self.root.w_blocks, self.root.h_blocks, &mut row);
+                    let window = pyr.block_to_image_box(c.level, c.bx, c.by, self.root.w_blocks, self.root.h_blocks);
+                    let p = window_object(window, window_px, self.context_fraction);
+                    c.object_box = clip_box(reg.refine(&row, p), pyr.image_width, pyr.image_height);
+                    c
+                })
+                .collect();
+        }
         candidates
             .into_iter()
             .filter(|c| c.object_box[2] > 0.0 && c.object_box[3] > 0.0)
@@ -83,13 +107,18 @@ impl WindowScorer for CategoryModel {
 }
 
 /// Detections of `scorers` in one pyramid: each scorer's candidates, greedy NMS per category
-/// at `opts.nms_iou`, the best `opts.max_detections` by calibrated score (ties: raw score,
-/// then scorer order). Deterministic for any thread count.
+/// at `opts.nms_iou` (over all the scorers of a category together: a category's aspect
+/// components compete by calibrated score, as in Felzenszwalb et al.'s mixture models), the
+/// best `opts.max_detections` by calibrated score (ties: raw score, then scorer order).
+/// Deterministic for any thread count.
 pub fn detect_with(scorers: &[&dyn WindowScorer], pyr: &HogPyramid, opts: &DetectOptions) -> Vec<Detection> {
     let mut all = Vec::new();
     for s in scorers {
+        // Each scorer's own NMS first bounds the joint NMS's input; it keeps what the joint
+        // one would (a box suppressed within its scorer is suppressed by the same box).
         all.extend(nms(s.detect(pyr, opts), opts.nms_iou));
     }
+    let mut all = nms(all, opts.nms_iou);
     sort_by_score(&mut all);
     if opts.cross_category_iou < 1.0 {
         let mut kept: Vec<Detection> = Vec::with_capacity(all.len());

@@ -4,19 +4,25 @@ use crate::random::RandomStream;
 use crate::vision::detect::crops::object_window;
 use crate::vision::detect::filter::LinearFilter;
 use crate::vision::detect::pyramid::PyramidOptions;
-use crate::vision::detect::train::crop_descriptor;
+use crate::vision::detect::window_descriptor::crop_descriptor;
 use crate::vision::detect::window_model::{TrainingFacts, WindowShape};
 use crate::vision::hog::HogOptions;
 
 /// A `width x height` image of faint noise (seeded) with a "target" (a bright square ring
 /// with a dark centre cross) of side `side` px whose top-left corner is at `(x0, y0)`.
 pub(crate) fn target_image(width: usize, height: usize, targets: &[(f64, f64, f64)], seed: u64) -> RgbImage32 {
+    let boxes: Vec<[f64; 4]> = targets.iter().map(|&(x, y, side)| [x, y, side, side]).collect();
+    stretched_targets(width, height, &boxes, seed)
+}
+
+/// The same pattern stretched to each COCO box `[x, y, w, h]`.
+pub(crate) fn stretched_targets(width: usize, height: usize, boxes: &[[f64; 4]], seed: u64) -> RgbImage32 {
     let mut rng = RandomStream::seeded(seed);
     RgbImage32::from_fn(width, height, |x, y| {
         let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
         let mut v = 0.3 + 0.04 * rng.next_f64();
-        for &(x0, y0, side) in targets {
-            let (u, w) = ((px - x0) / side, (py - y0) / side);
+        for b in boxes {
+            let (u, w) = ((px - b[0]) / b[2], (py - b[1]) / b[3]);
             if (0.0..1.0).contains(&u) && (0.0..1.0).contains(&w) {
                 let ring = !(0.2..0.8).contains(&u) || !(0.2..0.8).contains(&w);
                 let cross = (0.45..0.55).contains(&u) || (0.45..0.55).contains(&w);
@@ -51,6 +57,8 @@ pub(crate) fn template_model() -> DetectorModel {
         pyramid: PyramidOptions::default(),
         categories: vec![CategoryModel {
             name: "target".into(),
+            regressor: None,
+            component: 0,
             shape,
             context_fraction: context,
             root: LinearFilter {

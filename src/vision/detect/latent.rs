@@ -222,6 +222,7 @@ pub fn latent_features(model: &PartModel, pyr: &HogPyramid, z: &Placement) -> Ve
 pub fn root_part_model(root: &CategoryModel) -> PartModel {
     PartModel {
         name: root.name.clone(),
+        component: root.component,
         shape: root.shape,
         context_fraction: root.context_fraction,
         root: root.root.clone(),

@@ -136,6 +136,8 @@ fn root_model(images: &[LabelledImage], hog: &HogOptions) -> CategoryModel {
     .unwrap();
     CategoryModel {
         name: "figure".into(),
+        regressor: None,
+        component: 0,
         shape,
         context_fraction: 0.125,
         root: crate::vision::detect::filter::LinearFilter {

@@ -67,12 +67,16 @@ impl LoadedDetector {
         }
     }
 
-    /// The category names the detector reports, in model order.
+    /// The category names the detector reports, in model order, each once (a category's
+    /// aspect components share its name).
     pub fn categories(&self) -> Vec<&str> {
-        match self {
+        let mut names: Vec<&str> = match self {
             Self::Root(m) => m.categories.iter().map(|c| c.name.as_str()).collect(),
             Self::Parts { parts, .. } => parts.iter().map(|p| p.name.as_str()).collect(),
-        }
+        };
+        let mut seen = std::collections::HashSet::new();
+        names.retain(|n| seen.insert(*n));
+        names
     }
 
     /// Detections in `image` (module doc): the pyramid once, then every category model of

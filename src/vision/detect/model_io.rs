@@ -2,14 +2,21 @@
 //! a JSON header, raw little-endian tensors), readable from Python with
 //! `safetensors.numpy.load_file`.
 //!
-//! Tensors, per category `<c>` (its class name):
+//! Tensors, per model `<c>`: the class name for a category's first aspect component,
+//! `<class>.component<k>` for its component `k >= 1` ([`model_key`]):
 //! - `<c>.root`: f32, shape `(h_blocks, w_blocks, block_dims)`, the root filter in the HOG
 //!   map's layout ([`LinearFilter`]);
 //! - `<c>.bias`: f32, shape `(1,)`, added to the filter's score;
-//! - `<c>.platt`: f64, shape `(2,)`, the sigmoid `(a, b)` of `p = 1 / (1 + exp(a s + b))`.
+//! - `<c>.platt`: f64, shape `(2,)`, the sigmoid `(a, b)` of `p = 1 / (1 + exp(a s + b))`;
+//! - optional, when training kept a box regressor ([`BoxRegressor`]):
+//!   `<c>.box_regression` f32 `(4, h_blocks * w_blocks * block_dims)` and
+//!   `<c>.box_regression_bias` f32 `(4,)`, the deltas `(dx, dy, ln dw, ln dh)` from the
+//!   window's descriptor.
 //!
 //! Metadata (the header's `__metadata__` string map; values are JSON): `format` =
-//! `camsim-detector`, `version` = `1`, `categories` (names in model order), `hog` (the HOG
+//! `camsim-detector`, `version` = `1`, `categories` (class names in model order, one per
+//! component), `components` (each model's component index; absent in files written before
+//! components existed: all 0), `hog` (the HOG
 //! options), `pyramid` (`scale_step`, `upsample`), `windows` (per category `w_cells`,
 //! `h_cells`, `context_fraction`) and `training` (per category the [`TrainingFacts`]). A
 //! model part-based files extend may add keys; unknown keys are ignored.
@@ -24,8 +31,8 @@
 //!   the root's resolution, `<c>.part<k>.anchor` i32 `(2,)` = `[x, y]` part-level blocks, and
 //!   `<c>.part<k>.deformation` f32 `(4,)` = `[dx, dx2, dy, dy2]` ([`Deformation`]);
 //!
-//! and metadata `parts` = a JSON array, one `{category, w_cells, h_cells, context_fraction,
-//! parts}` per part model in model order (its window, context and part count). Written by
+//! and metadata `parts` = a JSON array, one `{category, component, w_cells, h_cells,
+//! context_fraction, parts}` per part model in model order (its window, context and part count). Written by
 //! [`save_dpm`], read with [`parse_parts`].
 
 use std::collections::HashMap;
@@ -34,12 +41,14 @@ use std::path::Path;
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde_json::{Value, json};
 
+use super::box_regressor::BoxRegressor;
 use super::filter::LinearFilter;
 use super::parts::{Part, PartModel};
 use super::pyramid::PyramidOptions;
-use super::window_model::{CategoryModel, DetectorModel, TrainingFacts, WindowShape};
+use super::window_model::{CategoryModel, DetectorModel, TrainingFacts, WindowShape, model_key};
 use crate::error::{Error, Result};
 use crate::learn::platt::PlattScaling;
+use crate::learn::ridge::RidgeRegression;
 use crate::vision::distance_transform::Deformation;
 use crate::vision::hog::HogOptions;
 
@@ -84,27 +93,39 @@ fn root_tensors(model: &DetectorModel) -> Result<(Vec<Buffer>, HashMap<String, S
     let mut training = serde_json::Map::new();
     for c in &model.categories {
         let f = &c.root;
+        let key = c.key();
         buffers.push((
-            format!("{}.root", c.name),
+            format!("{key}.root"),
             Dtype::F32,
             vec![f.h_blocks, f.w_blocks, f.dims],
             f32_bytes(&f.weights),
         ));
-        buffers.push((format!("{}.bias", c.name), Dtype::F32, vec![1], f32_bytes(&[c.bias])));
+        buffers.push((format!("{key}.bias"), Dtype::F32, vec![1], f32_bytes(&[c.bias])));
         buffers.push((
-            format!("{}.platt", c.name),
+            format!("{key}.platt"),
             Dtype::F64,
             vec![2],
             f64_bytes(&[c.platt.a, c.platt.b]),
         ));
+        if let Some(r) = &c.regressor {
+            buffers.push((
+                format!("{key}.box_regression"),
+                Dtype::F32,
+                vec![r.ridge.outputs, r.ridge.dims],
+                f32_bytes(&r.ridge.weights),
+            ));
+            buffers.push((
+                format!("{key}.box_regression_bias"),
+                Dtype::F32,
+                vec![r.ridge.outputs],
+                f32_bytes(&r.ridge.bias),
+            ));
+        }
         windows.insert(
-            c.name.clone(),
+            key.clone(),
             json!({"w_cells": c.shape.w_cells, "h_cells": c.shape.h_cells, "context_fraction": c.context_fraction}),
         );
-        training.insert(
-            c.name.clone(),
-            serde_json::to_value(&c.facts).map_err(|e| enc(e.to_string()))?,
-        );
+        training.insert(key, serde_json::to_value(&c.facts).map_err(|e| enc(e.to_string()))?);
     }
     let h = &model.hog;
     let mut meta = HashMap::new();
@@ -112,6 +133,8 @@ fn root_tensors(model: &DetectorModel) -> Result<(Vec<Buffer>, HashMap<String, S
     meta.insert("version".to_string(), "1".to_string());
     let names: Vec<&str> = model.categories.iter().map(|c| c.name.as_str()).collect();
     meta.insert("categories".to_string(), json!(names).to_string());
+    let components: Vec<usize> = model.categories.iter().map(|c| c.component).collect();
+    meta.insert("components".to_string(), json!(components).to_string());
     meta.insert(
         "hog".to_string(),
         json!({"cell_px": h.cell_px, "block_cells": h.block_cells, "orientations": h.orientations,
@@ -222,6 +245,17 @@ pub fn parse_model(path: &Path, bytes: &[u8]) -> Result<DetectorModel> {
     }
     let names: Vec<String> =
         serde_json::from_value(key("categories")?).map_err(|e| bad(format!("metadata `categories`: {e}")))?;
+    let components: Vec<usize> = match meta.get("components") {
+        None => vec![0; names.len()],
+        Some(text) => serde_json::from_str(text).map_err(|e| bad(format!("metadata `components`: {e}")))?,
+    };
+    if components.len() != names.len() {
+        return Err(bad(format!(
+            "metadata `components` has {} entries for {} categories",
+            components.len(),
+            names.len()
+        )));
+    }
     let windows = key("windows")?;
     let training = meta
         .get("training")
@@ -244,7 +278,8 @@ pub fn parse_model(path: &Path, bytes: &[u8]) -> Result<DetectorModel> {
             .collect()
     };
     let mut categories = Vec::with_capacity(names.len());
-    for name in names {
+    for (category, component) in names.into_iter().zip(components) {
+        let name = model_key(&category, component);
         let w = &windows[&name];
         let shape = WindowShape {
             w_cells: uint(&w["w_cells"], &format!("windows.{name}.w_cells"))?,
@@ -263,8 +298,22 @@ pub fn parse_model(path: &Path, bytes: &[u8]) -> Result<DetectorModel> {
             .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
             .collect();
         let facts: TrainingFacts = serde_json::from_value(training[&name].clone()).unwrap_or_default();
+        let regressor = if tensors.tensor(&format!("{name}.box_regression")).is_ok() {
+            let n = hb * wb * dims;
+            Some(BoxRegressor {
+                ridge: RidgeRegression {
+                    dims: n,
+                    outputs: 4,
+                    weights: f32s(tensor(&format!("{name}.box_regression"), Dtype::F32, &[4, n])?),
+                    bias: f32s(tensor(&format!("{name}.box_regression_bias"), Dtype::F32, &[4])?),
+                },
+            })
+        } else {
+            None
+        };
         categories.push(CategoryModel {
-            name,
+            name: category,
+            component,
             shape,
             context_fraction,
             root: LinearFilter {
@@ -275,6 +324,7 @@ pub fn parse_model(path: &Path, bytes: &[u8]) -> Result<DetectorModel> {
             },
             bias,
             platt: PlattScaling { a: p[0], b: p[1] },
+            regressor,
             facts,
         });
     }
@@ -291,7 +341,7 @@ pub fn dpm_bytes(root: &DetectorModel, parts: &[PartModel]) -> Result<Vec<u8>> {
     let (mut buffers, mut meta) = root_tensors(root)?;
     let mut index = Vec::with_capacity(parts.len());
     for m in parts {
-        let c = &m.name;
+        let c = &model_key(&m.name, m.component);
         let filter = |name: String, f: &LinearFilter| -> Buffer {
             (
                 name,
@@ -321,7 +371,7 @@ pub fn dpm_bytes(root: &DetectorModel, parts: &[PartModel]) -> Result<Vec<u8>> {
             ));
         }
         index.push(
-            json!({"category": c, "w_cells": m.shape.w_cells, "h_cells": m.shape.h_cells,
+            json!({"category": m.name, "component": m.component, "w_cells": m.shape.w_cells, "h_cells": m.shape.h_cells,
                           "context_fraction": m.context_fraction, "parts": m.parts.len()}),
         );
     }
@@ -420,10 +470,15 @@ pub fn parse_parts(path: &Path, bytes: &[u8], hog: &HogOptions) -> Result<Vec<Pa
     };
     let mut out = Vec::with_capacity(index.len());
     for (i, entry) in index.iter().enumerate() {
-        let name = entry["category"]
+        let category = entry["category"]
             .as_str()
             .ok_or_else(|| bad(format!("metadata parts[{i}].category is not a string")))?
             .to_string();
+        let component = match entry.get("component") {
+            None => 0,
+            Some(v) => uint(v, format!("parts[{i}].component"))?,
+        };
+        let name = model_key(&category, component);
         let shape = WindowShape {
             w_cells: uint(&entry["w_cells"], format!("parts[{i}].w_cells"))?,
             h_cells: uint(&entry["h_cells"], format!("parts[{i}].h_cells"))?,
@@ -478,7 +533,8 @@ pub fn parse_parts(path: &Path, bytes: &[u8], hog: &HogOptions) -> Result<Vec<Pa
             });
         }
         out.push(PartModel {
-            name,
+            name: category,
+            component,
             shape,
             context_fraction,
             root,

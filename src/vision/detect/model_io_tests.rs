@@ -16,13 +16,18 @@ fn trained_looking_model() -> DetectorModel {
     m
 }
 
+/// `model` written to a temporary file and read back.
+fn saved_and_loaded(model: &DetectorModel) -> DetectorModel {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.safetensors");
+    save_model(model, &path).unwrap();
+    load_model(&path).unwrap()
+}
+
 #[test]
 fn save_then_load_gives_the_same_model_and_the_same_detections() {
     let model = trained_looking_model();
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("m.safetensors");
-    save_model(&model, &path).unwrap();
-    let back = load_model(&path).unwrap();
+    let back = saved_and_loaded(&model);
     // Bit-exact: f32 tensors are raw bytes, f64 metadata numbers go through shortest
     // round-trip decimal (serde_json's ryu).
     assert_eq!(back, model);
@@ -151,4 +156,40 @@ fn missing_or_corrupted_part_tensors_are_located_format_errors() {
     assert!(err(&concave).contains("`target.part1.deformation`"));
     let no_root = with_tensor(&bytes, "target.parts.root", None);
     assert_eq!(err(&no_root), "dpm.safetensors: no tensor `target.parts.root`");
+}
+
+#[test]
+fn components_and_box_regressors_round_trip() {
+    use crate::learn::ridge::RidgeRegression;
+    use crate::vision::detect::box_regressor::BoxRegressor;
+    let mut model = trained_looking_model();
+    let mut second = model.categories[0].clone();
+    second.component = 1;
+    second.bias = 0.25;
+    let n = second.root.weights.len();
+    second.regressor = Some(BoxRegressor {
+        ridge: RidgeRegression {
+            dims: n,
+            outputs: 4,
+            weights: (0..4 * n).map(|i| (i as f32 * 0.37).sin() * 1e-3).collect(),
+            bias: vec![0.01, -0.02, 0.03, -0.04],
+        },
+    });
+    second.facts.aspect_range = [Some(1.25), None];
+    model.categories[0].facts.aspect_range = [None, Some(1.25)];
+    model.categories.push(second);
+    let bytes = model_bytes(&model).unwrap();
+    let st = SafeTensors::deserialize(&bytes).unwrap();
+    // Component 0 keeps the category's name; component 1 is `<c>.component1`.
+    assert!(st.tensor("target.root").is_ok() && st.tensor("target.component1.root").is_ok());
+    let reg = st.tensor("target.component1.box_regression").unwrap();
+    assert_eq!((reg.dtype(), reg.shape()), (Dtype::F32, &[4usize, n][..]));
+    assert!(st.tensor("target.box_regression").is_err(), "no regressor, no tensor");
+    let back = saved_and_loaded(&model);
+    assert_eq!(back, model);
+    // Both components report one category; their detections share its NMS.
+    let img = target_image(160, 120, &[(40.0, 40.0, 40.0)], 3);
+    let dets = detect(&back, &img, &DetectOptions::default());
+    assert!(dets.iter().all(|d| d.category == "target"));
+    assert_eq!(dets, detect(&model, &img, &DetectOptions::default()));
 }

@@ -22,6 +22,21 @@ pub struct Detection {
     pub raw_score: f64,
 }
 
+/// Greedy non-maximum suppression of one category's `boxes` by decreasing `scores` (ties: input
+/// order): the indices kept, best first. A box is dropped when its IoU with a kept one is
+/// `> iou`.
+pub fn nms_indices(boxes: &[[f64; 4]], scores: &[f64], iou: f64) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..boxes.len()).collect();
+    order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
+    let mut kept: Vec<usize> = Vec::new();
+    for i in order {
+        if kept.iter().all(|&k| box_iou(boxes[k], boxes[i]) <= iou) {
+            kept.push(i);
+        }
+    }
+    kept
+}
+
 /// Greedy non-maximum suppression per category at IoU threshold `iou` (a detection is dropped
 /// when its IoU with a better-scoring kept detection of its category is `> iou`). Returns the
 /// kept detections by decreasing `score` (ties: by decreasing `raw_score`, then input order,

@@ -68,3 +68,21 @@ fn identical_boxes_keep_one_and_empty_input_is_fine() {
     assert_eq!(nms(dets, 0.5).len(), 1);
     assert!(nms(Vec::new(), 0.5).is_empty());
 }
+
+#[test]
+fn index_nms_keeps_the_same_boxes_as_detection_nms() {
+    let boxes = [
+        [0.0, 0.0, 10.0, 10.0],
+        [1.0, 1.0, 10.0, 10.0],
+        [30.0, 30.0, 10.0, 10.0],
+        [2.0, 0.0, 10.0, 10.0],
+    ];
+    let scores = [0.5, 0.9, 0.3, 0.9];
+    // Best first, ties by input order: 1 (0.9), then 3 (0.9, IoU with 1 = 81/119 > 0.5:
+    // dropped), 0 (IoU 81/119 with 1: dropped), 2 (far).
+    assert_eq!(nms_indices(&boxes, &scores, 0.5), vec![1, 2]);
+    let dets: Vec<Detection> = boxes.iter().zip(scores).map(|(b, s)| det("a", *b, s)).collect();
+    let kept: Vec<[f64; 4]> = nms(dets, 0.5).iter().map(|d| d.bbox).collect();
+    assert_eq!(kept, vec![boxes[1], boxes[2]]);
+    assert!(nms_indices(&[], &[], 0.5).is_empty());
+}

@@ -61,6 +61,9 @@ pub struct Part {
 pub struct PartModel {
     /// Category (class name).
     pub name: String,
+    /// The aspect component of the root model it grew from (see
+    /// [`CategoryModel::component`](super::window_model::CategoryModel::component)).
+    pub component: usize,
     /// The root window in cells (the root filter has `shape.blocks()` blocks).
     pub shape: WindowShape,
     /// Context margin per side as a fraction of the window: a placement claims the object

@@ -56,6 +56,7 @@ pub(crate) fn test_model(seed: u64) -> PartModel {
     let mut rng = RandomStream::seeded(seed);
     PartModel {
         name: "thing".into(),
+        component: 0,
         shape: WindowShape { w_cells: 3, h_cells: 3 },
         context_fraction: 0.125,
         root: random_filter(2, 2, &mut rng),

@@ -5,9 +5,15 @@
 //!
 //! Per category, from the frames of the **training** split ([`split_of`] by sequence):
 //!
-//! 1. **Window**: aspect = the median `w / h` of the positives' visible boxes, area
-//!    [`TrainOptions::window_area_cells`] cells ([`window_shape`]).
-//! 2. **Crops**: positives ([`positive_crops`]: visible fraction, height and truncation
+//! 1. **Components and windows**: the positives' visible boxes are sorted by aspect `w / h`
+//!    and split into [`TrainOptions::components`] groups of equal count
+//!    ([`aspect_thresholds`]; fewer when a group would hold less than
+//!    [`TrainOptions::min_component_positives`] objects), as Felzenszwalb et al. initialise
+//!    their mixture models (section 5.1). Each group is a component with its own root filter
+//!    and window: aspect = the group's median, area [`TrainOptions::window_area_cells`] cells
+//!    ([`window_shape`]). Every later stage runs per component; a component's positives are
+//!    its group's objects, its negatives what is far from every object of the category.
+//! 2. **Crops**: positives ([`positive_crops_where`]: visible fraction, height and truncation
 //!    tests, the context margin, mirror images) and random negatives
 //!    ([`random_negative_crops`]) of both splits, each resampled to the window; HOG
 //!    descriptors in the detector's own layout ([`HogFeatureMap::window`]).
@@ -21,7 +27,11 @@
 //!    category join the cache (the best [`TrainOptions::hard_negatives_per_image`] per image,
 //!    a window at most once, the hardest [`TrainOptions::max_hard_negatives`] kept), and the
 //!    SVM is retrained at the chosen C.
-//! 5. **Calibration**: on the **validation** images the detector's detections after NMS
+//! 5. **Box regression** ([`super::box_regression`]): per component a ridge regression from
+//!    the window's descriptor to the object's box, on jittered windows about the training
+//!    positives, its `lambda` chosen on the validation positives (none kept when it does not
+//!    raise their mean IoU).
+//! 6. **Calibration**: on the **validation** images the detector's detections after NMS
 //!    (raw score above the detection threshold) are labelled true when they match an object
 //!    of the category at IoU `>= 0.5` ([`match_detections`]), and a Platt sigmoid is fitted
 //!    to their raw scores. With a single class in that set (or a fit that does not rise with
@@ -36,22 +46,27 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use super::box_regression::{RegressionOptions, fit_box_regressor, regression_samples};
+use super::box_regressor::RegressionFacts;
 use super::crops::{
-    CropOptions, LabelledImage, Split, box_iou, categories_of, is_positive_object, positive_crops,
+    CropOptions, LabelledImage, Split, box_iou, categories_of, is_positive_object, positive_crops_where,
     random_negative_crops, split_of,
 };
 use super::detector::{DetectOptions, WindowScorer, match_detections};
 use super::filter::LinearFilter;
 use super::nms::nms;
 use super::pyramid::{HogPyramid, PyramidOptions};
-use super::window_model::{CategoryModel, DetectorModel, TrainingFacts, WindowShape, median, window_shape};
+use super::window_descriptor::window_descriptor;
+use super::window_model::{
+    CategoryModel, DetectorModel, TrainingFacts, WindowShape, aspect_thresholds, component_range, in_aspect_range,
+    median, window_shape,
+};
 use crate::error::{Error, Result};
 use crate::learn::platt::PlattScaling;
 use crate::learn::svm::{DEFAULT_C_GRID, LinearSvm, SvmOptions, select_c};
 use crate::progress::Progress;
 use crate::random::{RandomStream, mix64};
-use crate::vision::hog::{HogFeatureMap, HogOptions};
-use crate::vision::rgb::RgbImage32;
+use crate::vision::hog::HogOptions;
 
 /// How [`train_detector`] trains.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,6 +85,21 @@ pub struct TrainOptions {
     /// set (seed 1506: 110 training, 42 test images) that is not the one the check reports:
     /// test AP50 0.221 at 48 cells, 0.249 at 80, 0.233 at 128 (2 mining rounds).
     pub window_area_cells: usize,
+    /// Jittered copies of every positive window (flips included): centre shifts and a scale
+    /// change, each uniform within `±positive_jitter` of the window's size (in `ln` for the
+    /// scale), so the filters see the placements the pyramid's grid gives. Default `2`.
+    pub positive_jitters: usize,
+    /// Largest jitter, as a fraction of the window. Default `0.05` (about half a cell of an
+    /// 80-cell window: the pyramid's grid is one cell and 2^(1/5) in scale).
+    pub positive_jitter: f64,
+    /// Aspect components per category (root filters, each with its own window). Default `2`:
+    /// on the seed-1506 set above test AP50 was 0.283 with 1, 0.319 with 2, 0.308 with 3
+    /// components; on another (seed 1601: 160 training, 60 test images, box distractors
+    /// left out) 0.353 with 1 and 0.378 with 2, 0.405 with box regression added.
+    pub components: usize,
+    /// Fewest positive objects (before flips) a component is trained on; a category with
+    /// fewer gets fewer components. Default `12`.
+    pub min_component_positives: usize,
     /// Fraction of sequences for validation (C, calibration). Default `0.25`.
     pub val_fraction: f64,
     /// Seed of the split and the random negatives. Default `0`.
@@ -93,6 +123,9 @@ pub struct TrainOptions {
     pub calibration_iou: f64,
     /// Detection settings for calibration. Default [`DetectOptions::default`].
     pub detect: DetectOptions,
+    /// Box regression per component after mining (`None`: the windows' own boxes). Default
+    /// [`RegressionOptions::default`].
+    pub regression: Option<RegressionOptions>,
 }
 
 impl Default for TrainOptions {
@@ -102,6 +135,10 @@ impl Default for TrainOptions {
             pyramid: PyramidOptions::default(),
             crops: CropOptions::default(),
             window_area_cells: 80,
+            components: 2,
+            positive_jitters: 2,
+            positive_jitter: 0.05,
+            min_component_positives: 12,
             val_fraction: 0.25,
             seed: 0,
             c_grid: DEFAULT_C_GRID.to_vec(),
@@ -113,61 +150,9 @@ impl Default for TrainOptions {
             max_hard_negatives: 20000,
             calibration_iou: 0.5,
             detect: DetectOptions::default(),
+            regression: Some(RegressionOptions::default()),
         }
     }
-}
-
-/// The HOG descriptor of a window-sized crop in the detector's layout: the map's window of
-/// `shape`'s blocks at block (0, 0). `None` when the crop is smaller than the window.
-pub fn crop_descriptor(crop: &RgbImage32, shape: WindowShape, hog: &HogOptions) -> Option<Vec<f32>> {
-    let map = HogFeatureMap::compute(crop, hog);
-    let [wb, hb] = shape.blocks(hog.block_cells);
-    if !map.contains_window(0, 0, wb, hb) {
-        return None;
-    }
-    let mut out = Vec::new();
-    map.window(0, 0, wb, hb, &mut out);
-    Some(out)
-}
-
-/// The HOG descriptor of the window `window_box` (COCO, in `image`) as the detector's dense
-/// map sees it: the window is resampled with one extra cell on every side, so its border
-/// blocks see the gradients across the window's edge as they do in the pyramid (a crop of
-/// the window alone has no gradient on its outermost pixels, which would make training and
-/// detection disagree on the border blocks: half of a small window's blocks). Mirrored when
-/// `flip`. `None` when the window is degenerate.
-pub fn window_descriptor(
-    image: &RgbImage32,
-    window_box: [f64; 4],
-    flip: bool,
-    shape: WindowShape,
-    hog: &HogOptions,
-) -> Option<Vec<f32>> {
-    let [wpx, hpx] = shape.window_px(hog.cell_px);
-    if !(window_box[2] > 0.0 && window_box[3] > 0.0) {
-        return None;
-    }
-    let (mx, my) = (
-        window_box[2] * hog.cell_px as f64 / wpx as f64,
-        window_box[3] * hog.cell_px as f64 / hpx as f64,
-    );
-    let crop = image.crop_resized(
-        window_box[0] - mx,
-        window_box[1] - my,
-        window_box[2] + 2.0 * mx,
-        window_box[3] + 2.0 * my,
-        wpx + 2 * hog.cell_px,
-        hpx + 2 * hog.cell_px,
-        flip,
-    );
-    let map = HogFeatureMap::compute(&crop, hog);
-    let [wb, hb] = shape.blocks(hog.block_cells);
-    if !map.contains_window(1, 1, wb, hb) {
-        return None;
-    }
-    let mut out = Vec::new();
-    map.window(1, 1, wb, hb, &mut out);
-    Some(out)
 }
 
 /// Rows and labels for the SVM.
@@ -187,8 +172,11 @@ impl Rows {
     }
 }
 
-/// One category's training state between stages.
+/// One component's training state between stages.
 struct CategoryState {
+    name: String,
+    component: usize,
+    aspect_range: [Option<f64>; 2],
     shape: WindowShape,
     median_aspect: f64,
     train: Rows,
@@ -198,11 +186,20 @@ struct CategoryState {
     c: f64,
     c_scores: Vec<(f64, f64)>,
     svm: LinearSvm,
+    regression: RegressionFacts,
     seconds: f64,
 }
 
-/// Positive and random-negative descriptors of `category` in `images` (in image order).
-fn crop_rows(images: &[&LabelledImage], category: &str, shape: WindowShape, opts: &TrainOptions, salt: u64) -> Rows {
+/// Positive (of the objects with an aspect in `range`) and random-negative descriptors of
+/// `category` in `images` (in image order).
+fn crop_rows(
+    images: &[&LabelledImage],
+    category: &str,
+    range: [Option<f64>; 2],
+    shape: WindowShape,
+    opts: &TrainOptions,
+    salt: u64,
+) -> Rows {
     let copts = CropOptions {
         window_px: shape.window_px(opts.hog.cell_px),
         ..opts.crops.clone()
@@ -212,7 +209,24 @@ fn crop_rows(images: &[&LabelledImage], category: &str, shape: WindowShape, opts
         .enumerate()
         .map(|(i, img)| {
             let mut rng = RandomStream::seeded(mix64(opts.seed ^ mix64(salt ^ mix64(i as u64))));
-            let mut crops = positive_crops(img, category, &copts);
+            let mut crops =
+                positive_crops_where(img, category, &copts, |o| in_aspect_range(o.bbox[2] / o.bbox[3], range));
+            // Jittered copies of each positive window (its own stream, so the negatives
+            // drawn do not depend on the jitter count).
+            let mut jrng = RandomStream::seeded(mix64(0x717e ^ opts.seed ^ mix64(salt ^ mix64(i as u64))));
+            let mut jittered = Vec::new();
+            for c in crops.iter() {
+                for _ in 0..opts.positive_jitters {
+                    let mut u = || opts.positive_jitter * (2.0 * jrng.next_f64() - 1.0);
+                    let [x, y, w, h] = c.window_box;
+                    let s = u().exp();
+                    let (cx, cy) = (x + 0.5 * w + u() * w, y + 0.5 * h + u() * h);
+                    let mut j = c.clone();
+                    j.window_box = [cx - 0.5 * w * s, cy - 0.5 * h * s, w * s, h * s];
+                    jittered.push(j);
+                }
+            }
+            crops.extend(jittered);
             crops.extend(random_negative_crops(img, category, &copts, &mut rng));
             crops
                 .iter()
@@ -239,10 +253,11 @@ fn svm_options(opts: &TrainOptions, c: f64, rows: &Rows) -> SvmOptions {
     }
 }
 
-fn model_of(name: &str, st: &CategoryState, opts: &TrainOptions) -> CategoryModel {
+fn model_of(st: &CategoryState, opts: &TrainOptions) -> CategoryModel {
     let [wb, hb] = st.shape.blocks(opts.hog.block_cells);
     CategoryModel {
-        name: name.to_string(),
+        name: st.name.clone(),
+        component: st.component,
         shape: st.shape,
         context_fraction: opts.crops.context_fraction,
         root: LinearFilter {
@@ -253,6 +268,7 @@ fn model_of(name: &str, st: &CategoryState, opts: &TrainOptions) -> CategoryMode
         },
         bias: st.svm.bias,
         platt: PlattScaling::default(),
+        regressor: None,
         facts: TrainingFacts::default(),
     }
 }
@@ -276,21 +292,39 @@ pub fn train_detector(images: &[LabelledImage], opts: &TrainOptions, progress: &
         )));
     }
     let categories = categories_of(images);
-    let mut states = Vec::with_capacity(categories.len());
-    progress.start(categories.len() as u64, "crops + SVM");
-    for (k, cat) in categories.iter().enumerate() {
-        let t0 = Instant::now();
+    // The components: per category its aspect groups ([`aspect_thresholds`]).
+    let mut units: Vec<(String, usize, [Option<f64>; 2])> = Vec::new();
+    for cat in &categories {
         let aspects: Vec<f64> = train
             .iter()
             .flat_map(|i| i.objects.iter())
             .filter(|o| o.category == *cat && is_positive_object(o, &opts.crops))
             .map(|o| o.bbox[2] / o.bbox[3])
             .collect();
+        if aspects.is_empty() {
+            return Err(Error::Usage(format!("category `{cat}` has no training positive")));
+        }
+        let thresholds = aspect_thresholds(&aspects, opts.components.max(1), opts.min_component_positives);
+        for j in 0..=thresholds.len() {
+            units.push((cat.clone(), j, component_range(&thresholds, j)));
+        }
+    }
+    let mut states = Vec::with_capacity(units.len());
+    progress.start(units.len() as u64, "crops + SVM");
+    for (k, (cat, component, range)) in units.into_iter().enumerate() {
+        let t0 = Instant::now();
+        let aspects: Vec<f64> = train
+            .iter()
+            .flat_map(|i| i.objects.iter())
+            .filter(|o| o.category == cat && is_positive_object(o, &opts.crops))
+            .map(|o| o.bbox[2] / o.bbox[3])
+            .filter(|&a| in_aspect_range(a, range))
+            .collect();
         let median_aspect =
             median(&aspects).ok_or_else(|| Error::Usage(format!("category `{cat}` has no training positive")))?;
         let shape = window_shape(median_aspect, opts.window_area_cells, 3);
-        let train_rows = crop_rows(&train, cat, shape, opts, 2 * k as u64);
-        let val_rows = crop_rows(&val, cat, shape, opts, 2 * k as u64 + 1);
+        let train_rows = crop_rows(&train, &cat, range, shape, opts, 2 * k as u64);
+        let val_rows = crop_rows(&val, &cat, range, shape, opts, 2 * k as u64 + 1);
         if train_rows.count(1) == 0 || val_rows.y.is_empty() {
             return Err(Error::Usage(format!(
                 "category `{cat}`: no training positive or no validation crop"
@@ -308,6 +342,9 @@ pub fn train_detector(images: &[LabelledImage], opts: &TrainOptions, progress: &
             &svm_opts,
         )?;
         states.push(CategoryState {
+            name: cat,
+            component,
+            aspect_range: range,
             shape,
             median_aspect,
             train: train_rows,
@@ -317,6 +354,7 @@ pub fn train_detector(images: &[LabelledImage], opts: &TrainOptions, progress: &
             c,
             c_scores,
             svm,
+            regression: RegressionFacts::default(),
             seconds: t0.elapsed().as_secs_f64(),
         });
         progress.advance(1);
@@ -324,14 +362,36 @@ pub fn train_detector(images: &[LabelledImage], opts: &TrainOptions, progress: &
     progress.finish();
 
     for round in 0..opts.mining_rounds {
-        mine_round(&train, &categories, &mut states, opts, round, progress)?;
+        mine_round(&train, &mut states, opts, round, progress)?;
     }
 
-    let mut models: Vec<CategoryModel> = categories
-        .iter()
-        .zip(&states)
-        .map(|(cat, st)| model_of(cat, st, opts))
-        .collect();
+    let mut models: Vec<CategoryModel> = states.iter().map(|st| model_of(st, opts)).collect();
+    if let Some(ropts) = &opts.regression {
+        progress.start(states.len() as u64, "box regression");
+        for (k, (m, st)) in models.iter_mut().zip(states.iter_mut()).enumerate() {
+            let t = Instant::now();
+            let seed = mix64(opts.seed ^ mix64(0x7e61 + k as u64));
+            let sample = |imgs: &[&LabelledImage], salt: u64| {
+                regression_samples(
+                    imgs,
+                    &st.name,
+                    st.aspect_range,
+                    st.shape,
+                    &opts.crops,
+                    &opts.hog,
+                    ropts,
+                    seed ^ salt,
+                )
+            };
+            let (tr, va) = (sample(&train, 0), sample(&val, 1));
+            let (reg, facts) = fit_box_regressor(&tr, &va, m.root.weights.len(), ropts)?;
+            m.regressor = reg;
+            st.regression = facts;
+            st.seconds += t.elapsed().as_secs_f64();
+            progress.advance(1);
+        }
+        progress.finish();
+    }
     let calibration = calibrate(&val, &models, opts, progress);
     for ((m, st), (platt, n, t, secs)) in models.iter_mut().zip(&states).zip(calibration) {
         let dims = st.val.x.len() / st.val.y.len().max(1);
@@ -341,11 +401,13 @@ pub fn train_detector(images: &[LabelledImage], opts: &TrainOptions, progress: &
             random_negatives: st.train.count(-1),
             hard_negatives: st.hard.len(),
             median_aspect: st.median_aspect,
+            aspect_range: st.aspect_range,
             c: st.c,
             c_scores: st.c_scores.clone(),
             validation_accuracy: st.svm.accuracy(&st.val.x, dims, &st.val.y),
             calibration_detections: n,
             calibration_true: t,
+            box_regression: st.regression.clone(),
             train_seconds: st.seconds + secs,
         };
     }
@@ -366,20 +428,15 @@ fn pyramid_for(models: &[CategoryModel], opts: &TrainOptions) -> PyramidOptions 
     }
 }
 
-/// One hard-negative round over the training images for every category, then retraining.
+/// One hard-negative round over the training images for every component, then retraining.
 fn mine_round(
     train: &[&LabelledImage],
-    categories: &[String],
     states: &mut [CategoryState],
     opts: &TrainOptions,
     round: usize,
     progress: &dyn Progress,
 ) -> Result<()> {
-    let models: Vec<CategoryModel> = categories
-        .iter()
-        .zip(states.iter())
-        .map(|(c, s)| model_of(c, s, opts))
-        .collect();
+    let models: Vec<CategoryModel> = states.iter().map(|s| model_of(s, opts)).collect();
     let popts = pyramid_for(&models, opts);
     let t0 = Instant::now();
     progress.start(train.len() as u64, &format!("mining round {}", round + 1));
@@ -418,7 +475,7 @@ fn mine_round(
         })
         .collect();
     progress.finish();
-    let share = t0.elapsed().as_secs_f64() / categories.len().max(1) as f64;
+    let share = t0.elapsed().as_secs_f64() / states.len().max(1) as f64;
     for (k, st) in states.iter_mut().enumerate() {
         let t1 = Instant::now();
         for per_image in &found {

@@ -1,7 +1,7 @@
 use super::*;
 use crate::progress::Silent;
 use crate::vision::detect::crops::LabelledBox;
-use crate::vision::detect::detector::tests::target_image;
+use crate::vision::detect::detector::tests::{stretched_targets, target_image};
 use crate::vision::detect::detector::{detect, match_detections};
 
 /// `n` one-frame sequences of 128x104 px, each with one or two "target" objects of 28-56 px
@@ -59,13 +59,17 @@ fn a_trained_detector_finds_held_out_targets() {
     let cat = &model.categories[0];
     // Square objects: median aspect 1, window 7x7 cells (48-cell area).
     assert_eq!((cat.shape.w_cells, cat.shape.h_cells), (7, 7));
-    // Every training-split object (all pass the positive tests) and its mirror image.
+    // Every training-split object (all pass the positive tests) and its mirror image, each
+    // with its jittered copies.
     let train_objects: usize = images
         .iter()
         .filter(|i| split_of(&i.key, 0.25, 0) == Split::Train)
         .map(|i| i.objects.len())
         .sum();
-    assert_eq!(cat.facts.positives, 2 * train_objects, "{:?}", cat.facts);
+    let copies = 1 + quick_options().positive_jitters;
+    assert_eq!(cat.facts.positives, 2 * copies * train_objects, "{:?}", cat.facts);
+    // One component: every target is square, so no aspect split exists.
+    assert_eq!(model.categories.len(), 1);
     assert!(
         cat.platt.a < 0.0,
         "higher raw scores must mean likelier targets: {:?}",
@@ -122,4 +126,66 @@ fn training_is_the_same_for_any_thread_count_and_checks_its_data() {
     )
     .unwrap_err();
     assert!(matches!(err, Error::Usage(_)), "{err}");
+}
+
+#[test]
+fn wide_and_tall_objects_get_one_component_each_and_both_are_found() {
+    // Half the images hold a 2:1 target, half a 1:2 one: two aspect groups of equal count,
+    // so two components, one with a wide window and one with a tall one.
+    let set = |n: usize, seed: u64| -> Vec<LabelledImage> {
+        let mut rng = RandomStream::seeded(seed);
+        (0..n)
+            .map(|i| {
+                let long = rng.between(56.0, 72.0).round();
+                let (w, h) = if i % 2 == 0 {
+                    (long, long / 2.0)
+                } else {
+                    (long / 2.0, long)
+                };
+                let b = [
+                    rng.between(4.0, 140.0 - w).round(),
+                    rng.between(4.0, 116.0 - h).round(),
+                    w,
+                    h,
+                ];
+                LabelledImage {
+                    key: format!("sequence_{i:06}/frame_000000"),
+                    image: stretched_targets(144, 120, &[b], seed ^ i as u64),
+                    objects: vec![LabelledBox {
+                        category: "target".into(),
+                        bbox: b,
+                        visible_fraction: 1.0,
+                        truncated: false,
+                    }],
+                }
+            })
+            .collect()
+    };
+    let opts = TrainOptions {
+        min_component_positives: 4,
+        ..quick_options()
+    };
+    let model = train_detector(&set(32, 21), &opts, &Silent).unwrap();
+    assert_eq!(model.categories.len(), 2, "two components");
+    let (a, b) = (&model.categories[0], &model.categories[1]);
+    assert_eq!((a.component, b.component), (0, 1));
+    assert!(a.name == "target" && b.name == "target");
+    // Component 0 holds the smaller aspects (the tall targets), component 1 the wide ones.
+    assert!(
+        a.shape.h_cells > a.shape.w_cells && b.shape.w_cells > b.shape.h_cells,
+        "{:?} {:?}",
+        a.shape,
+        b.shape
+    );
+    let t = a.facts.aspect_range[1].expect("a threshold");
+    assert!(t > 0.5 && t < 2.0 && b.facts.aspect_range[0] == Some(t));
+    // Held out: every target found at IoU 0.5, whichever its shape.
+    let (mut found, mut total) = (0, 0);
+    for img in &set(8, 77) {
+        let dets = detect(&model, &img.image, &DetectOptions::default());
+        let (hit, n) = match_detections(&dets, &img.objects, "target", 0.5);
+        found += hit.iter().filter(|&&h| h).count();
+        total += n;
+    }
+    assert_eq!(found, total, "recall {found}/{total}");
 }

@@ -14,6 +14,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::box_regressor::{BoxRegressor, RegressionFacts};
 use super::crops::window_object;
 use super::filter::{LinearFilter, correlate};
 use super::pyramid::{HogPyramid, PyramidOptions};
@@ -82,6 +83,39 @@ pub fn median(values: &[f64]) -> Option<f64> {
     })
 }
 
+/// The `k - 1` aspect thresholds that split `aspects` (w / h) into `k` groups of about equal
+/// count (Felzenszwalb et al. 2010, section 5.1: components initialised by sorting the
+/// positives' boxes by aspect and splitting them into equal groups), `k = components`
+/// limited so that every group has at least `min_per_component` values (at least one group).
+/// A threshold lies midway between the neighbouring sorted values; ties that would leave a
+/// group empty merge it with its neighbour. Non-finite values are ignored.
+pub fn aspect_thresholds(aspects: &[f64], components: usize, min_per_component: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = aspects.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let k = components.min(n / min_per_component.max(1)).max(1);
+    let mut out: Vec<f64> = Vec::with_capacity(k - 1);
+    for j in 1..k {
+        let i = j * n / k;
+        let t = 0.5 * (v[i - 1] + v[i]);
+        if v[i - 1] < v[i] && out.last().is_none_or(|&last| t > last) {
+            out.push(t);
+        }
+    }
+    out
+}
+
+/// The aspect range `[lo, hi)` of component `j` of the groups `thresholds` separate (`None`
+/// for an open end).
+pub fn component_range(thresholds: &[f64], j: usize) -> [Option<f64>; 2] {
+    [j.checked_sub(1).map(|i| thresholds[i]), thresholds.get(j).copied()]
+}
+
+/// True when `aspect` lies in `range` (`[lo, hi)`, open ends unbounded).
+pub fn in_aspect_range(aspect: f64, range: [Option<f64>; 2]) -> bool {
+    range[0].is_none_or(|lo| aspect >= lo) && range[1].is_none_or(|hi| aspect < hi)
+}
+
 /// What training found for one category (written in the model's metadata and the CLI's
 /// summary).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
@@ -94,6 +128,10 @@ pub struct TrainingFacts {
     pub hard_negatives: usize,
     /// Median aspect (w / h) of the positives' visible boxes.
     pub median_aspect: f64,
+    /// The range of visible-box aspects (w / h) this component was trained on, `[lo, hi)`;
+    /// `None` for an open end (both `None` for a category with one component).
+    #[serde(default)]
+    pub aspect_range: [Option<f64>; 2],
     /// The SVM's `C` chosen on the validation crops.
     pub c: f64,
     /// `(C, validation window accuracy)` of every `C` tried.
@@ -105,15 +143,34 @@ pub struct TrainingFacts {
     pub calibration_detections: usize,
     /// True positives among them (IoU >= 0.5 with an object of the category).
     pub calibration_true: usize,
+    /// The box regressor's pairs, `lambda` and validation IoU before and after.
+    #[serde(default)]
+    pub box_regression: RegressionFacts,
     /// Seconds spent training this category (all stages).
     pub train_seconds: f64,
 }
 
-/// One category's root-filter model.
+/// The name a model's tensors and metadata are stored under: the category for component 0,
+/// `<category>.component<k>` for component `k >= 1` (so one-component detectors keep the
+/// layout they always had).
+pub fn model_key(category: &str, component: usize) -> String {
+    if component == 0 {
+        category.to_string()
+    } else {
+        format!("{category}.component{component}")
+    }
+}
+
+/// One root-filter model: one aspect component of a category (P. Felzenszwalb et al., PAMI
+/// 2010, section 4.2: a mixture of models, one per range of aspect ratios, each with its own
+/// window; a category's components report the same category and share its NMS).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CategoryModel {
     /// Category (class name).
     pub name: String,
+    /// Which of the category's aspect components this is (0 for the first, in increasing
+    /// aspect order).
+    pub component: usize,
     /// The window in cells.
     pub shape: WindowShape,
     /// Context margin per side as a fraction of the window (the crops' `context_fraction`).
@@ -124,6 +181,9 @@ pub struct CategoryModel {
     pub bias: f32,
     /// Raw score to probability.
     pub platt: PlattScaling,
+    /// Refines each detection's box from its window's descriptor (`None`: the window's own
+    /// fixed-aspect box is reported).
+    pub regressor: Option<BoxRegressor>,
     /// How it was trained.
     pub facts: TrainingFacts,
 }
@@ -155,6 +215,11 @@ pub fn clip_box(b: [f64; 4], width: usize, height: usize) -> [f64; 4] {
 }
 
 impl CategoryModel {
+    /// The name this model is stored under ([`model_key`]).
+    pub fn key(&self) -> String {
+        model_key(&self.name, self.component)
+    }
+
     /// Every window of the pyramid whose raw score is `> min_raw_score`, in level then row
     /// then column order. Levels run in parallel (rayon) and are gathered in order, so the
     /// result is the same for any thread count.

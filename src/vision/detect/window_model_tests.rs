@@ -67,6 +67,8 @@ fn candidates_are_the_windows_above_threshold_with_their_claimed_boxes() {
     root.weights[0] = 1.0;
     let model = CategoryModel {
         name: "thing".into(),
+        regressor: None,
+        component: 0,
         shape: WindowShape { w_cells: 2, h_cells: 2 },
         context_fraction: 0.25,
         root,
@@ -80,4 +82,39 @@ fn candidates_are_the_windows_above_threshold_with_their_claimed_boxes() {
     // Window [24, 16, 16, 16]; the claimed object is its middle half: [28, 20, 8, 8].
     assert_eq!(c[0].object_box, [28.0, 20.0, 8.0, 8.0]);
     assert_eq!(model.candidates(&pyr, -1.0).len(), 30);
+}
+
+#[test]
+fn aspect_groups_split_sorted_aspects_into_equal_counts() {
+    // 8 aspects, 2 groups: the threshold lies midway between the 4th and 5th sorted values.
+    let a = [0.5, 2.0, 0.6, 1.8, 0.7, 1.6, 0.4, 2.2];
+    assert_eq!(aspect_thresholds(&a, 2, 1), vec![0.5 * (0.7 + 1.6)]);
+    // 3 groups of 8: boundaries after the 2nd and 5th sorted values (8/3 -> 2, 16/3 -> 5).
+    let t = aspect_thresholds(&a, 3, 1);
+    assert_eq!(t, vec![0.5 * (0.5 + 0.6), 0.5 * (1.6 + 1.8)]);
+    // Too few values per group: fewer groups (8 values, at least 3 each: 2 groups).
+    assert_eq!(aspect_thresholds(&a, 4, 3).len(), 1);
+    assert!(aspect_thresholds(&a, 2, 5).is_empty());
+    // Ties cannot make an empty group: equal aspects stay one component.
+    assert!(aspect_thresholds(&[1.0; 10], 3, 1).is_empty());
+    assert_eq!(aspect_thresholds(&[1.0, 1.0, 1.0, 2.0], 2, 1), Vec::<f64>::new());
+    assert_eq!(aspect_thresholds(&[], 2, 1), Vec::<f64>::new());
+    // Every value lands in exactly one component's range.
+    let ranges: Vec<_> = (0..=t.len()).map(|j| component_range(&t, j)).collect();
+    assert_eq!(ranges[0], [None, Some(t[0])]);
+    assert_eq!(ranges[2], [Some(t[1]), None]);
+    for &v in &a {
+        assert_eq!(ranges.iter().filter(|r| in_aspect_range(v, **r)).count(), 1, "{v}");
+    }
+    let counts: Vec<usize> = ranges
+        .iter()
+        .map(|r| a.iter().filter(|&&v| in_aspect_range(v, *r)).count())
+        .collect();
+    assert_eq!(counts, vec![2, 3, 3]);
+}
+
+#[test]
+fn model_keys_keep_the_first_component_under_the_category_name() {
+    assert_eq!(model_key("vehicle", 0), "vehicle");
+    assert_eq!(model_key("vehicle", 1), "vehicle.component1");
 }
