@@ -27,6 +27,9 @@ use camsim::vision::detect::model_io::load_model;
 use camsim::vision::detect::window_model::DetectorModel;
 use camsim::vision::rgb::RgbImage32;
 
+/// Most random or hard negatives per image and category `camsim crops` writes.
+const MAX_CROPS_PER_IMAGE: usize = 10_000;
+
 /// Arguments of `camsim crops`.
 #[derive(Debug, Args)]
 pub struct CropsArgs {
@@ -46,7 +49,7 @@ pub struct CropsArgs {
     /// a 48x96 person in a 64x128 window).
     #[arg(long, default_value_t = 0.125)]
     pub context_fraction: f64,
-    /// Random negatives per image and category.
+    /// Random negatives per image and category (at most 10 000).
     #[arg(long, default_value_t = 10)]
     pub negatives_per_image: usize,
     /// No mirrored positives.
@@ -130,6 +133,17 @@ fn options(args: &CropsArgs) -> Result<CropOptions> {
             "--context-fraction {}: expected a number in [0, 0.45)",
             args.context_fraction
         )));
+    }
+    // Each crop is a PNG file: a bound keeps a typo from filling the disk.
+    for (name, v) in [
+        ("negatives-per-image", args.negatives_per_image),
+        ("hard-negatives-per-image", args.hard_negatives_per_image),
+    ] {
+        if v > MAX_CROPS_PER_IMAGE {
+            return Err(Error::Usage(format!(
+                "--{name} {v}: expected 0 ... {MAX_CROPS_PER_IMAGE}"
+            )));
+        }
     }
     if !(args.min_height_px.is_finite() && args.min_height_px >= 1.0) {
         return Err(Error::Usage(format!(

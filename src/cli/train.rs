@@ -52,7 +52,7 @@ pub struct TrainArgs {
     /// Seed of the split and the random negatives.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Window area in cells (the aspect comes from the data).
+    /// Window area in cells, 9 ... 4096 (the aspect comes from the data).
     #[arg(long, default_value_t = 80)]
     pub window_cells: usize,
     /// Aspect components per category (root filters with their own windows; fewer when a
@@ -98,9 +98,11 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             args.val_fraction
         )));
     }
-    if args.window_cells < 9 {
+    // 4096 cells = 64 x 64 (512 px windows at 8-px cells): larger windows only make every
+    // crop and filter slower, never find an object a smaller window misses.
+    if !(9..=4096).contains(&args.window_cells) {
         return Err(Error::Usage(format!(
-            "--window-cells {}: expected at least 9",
+            "--window-cells {}: expected 9 ... 4096",
             args.window_cells
         )));
     }
