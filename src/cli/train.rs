@@ -15,7 +15,7 @@ use camsim::eval::labelled_images::read_labelled_images;
 use camsim::vision::detect::detector::{DetectOptions, detect, match_detections};
 use camsim::vision::detect::model_io::save_model;
 use camsim::vision::detect::train::{TrainOptions, train_detector};
-use camsim::vision::detect::window_model::DetectorModel;
+use camsim::vision::detect::window_model::{DetectorModel, model_key};
 
 /// Which model `camsim train` trains.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -292,16 +292,21 @@ fn run_dpm(
     let part_models: Vec<_> = trained.iter().map(|(m, _)| m.clone()).collect();
     camsim::vision::detect::model_io::save_dpm(&args.out, model, &part_models)?;
     println!(
-        "{:<12} {:>6} {:>6} {:>8} {:>8} {:>9}",
-        "category", "parts", "dims", "pos", "dropped", "seconds"
+        "{:<20} {:>6} {:>6} {:>8} {:>8} {:>9}",
+        "model", "parts", "dims", "pos", "dropped", "seconds"
     );
     let mut cats = Vec::new();
     for (m, r) in &trained {
         let last = r.rounds.last();
         let (pos, dropped) = last.map_or((0, 0), |l| (l.positives, l.dropped));
         println!(
-            "{:<12} {:>6} {:>6} {:>8} {:>8} {:>9.1}",
-            m.name, r.parts, r.dims, pos, dropped, r.seconds
+            "{:<20} {:>6} {:>6} {:>8} {:>8} {:>9.1}",
+            model_key(&m.name, m.component),
+            r.parts,
+            r.dims,
+            pos,
+            dropped,
+            r.seconds
         );
         let rounds: Vec<serde_json::Value> = r
             .rounds
@@ -313,6 +318,7 @@ fn run_dpm(
             .collect();
         cats.push(serde_json::json!({
             "category": m.name,
+            "component": m.component,
             "window_cells": [m.shape.w_cells, m.shape.h_cells],
             "parts": r.parts,
             "part_blocks": m.parts.iter().map(|p| [p.filter.w_blocks, p.filter.h_blocks]).collect::<Vec<_>>(),
